@@ -141,7 +141,7 @@ State flow(State state, const FlowConfig& config, const FlowCallbacks& callbacks
     if (!frame_due && !snapshot_due && !checkpoint_due) return;
     const State current = simulation.state();
     if (frame_due) callbacks.on_frame(make_frame(current, true));
-    if (snapshot_due) callbacks.on_snapshot(make_frame(current, false));
+    if (snapshot_due) callbacks.on_snapshot(make_frame(current, true));
     if (checkpoint_due) callbacks.on_checkpoint(current);
   };
 

@@ -32,7 +32,7 @@ struct TimeSeriesSample {
 struct FlowCallbacks {
   std::function<void(const TimeSeriesSample&)> on_sample;
   std::function<void(const ParticleFrame&)> on_frame;     // every profile_interval, with contacts
-  std::function<void(const ParticleFrame&)> on_snapshot;  // in the snapshot window, no contacts
+  std::function<void(const ParticleFrame&)> on_snapshot;  // in the snapshot window, with contacts
   std::function<void(const State&)> on_checkpoint;        // serialize() it to keep it
   ProgressCallback on_progress;
   double progress_interval_s = 1.0;  // wall-clock seconds between progress callbacks
