@@ -159,6 +159,7 @@ State flow(State state, const FlowConfig& config, const FlowCallbacks& callbacks
                                   step + kProgressStride});
     simulation.advance(next - step);
     emit(next);
+    if (callbacks.stop_requested && callbacks.stop_requested()) break;
     if (callbacks.on_progress) {
       const auto now = Clock::now();
       const double elapsed = std::chrono::duration<double>(now - last_report).count();

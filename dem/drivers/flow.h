@@ -35,6 +35,9 @@ struct FlowCallbacks {
   std::function<void(const ParticleFrame&)> on_snapshot;  // in the snapshot window, with contacts
   std::function<void(const State&)> on_checkpoint;        // serialize() it to keep it
   ProgressCallback on_progress;
+  // Polled after every advance (at each event, and at least every 256 steps); true ends the run
+  // there and flow() returns that step's state (a flow that stops once its result is known).
+  std::function<bool()> stop_requested;
   double progress_interval_s = 1.0;  // wall-clock seconds between progress callbacks
 };
 
