@@ -156,7 +156,10 @@ class Catalog {
   /// catalog with the same key hash, which must be here already (import in id order), else
   /// RecordStateError and nothing is written. When this catalog already has a finished execution
   /// with the same key, returns its id and copies nothing. A running execution is refused.
-  ExecutionId import_execution(const Catalog& source, ExecutionId id);
+  /// `references` is the catalog whose execution and fit ids the outputs carry, when not
+  /// `source` (a cluster job's fit reads its runs from the main catalog, not from its shard).
+  ExecutionId import_execution(const Catalog& source, ExecutionId id,
+                               const Catalog* references = nullptr);
 
   // --- artifacts -----------------------------------------------------------------------------
   /// Writes the bytes to the store (atomically; a no-op when already present and intact) and

@@ -49,7 +49,8 @@ FitId map_fit(const Catalog& source, const Catalog& target, FitId id, const Exec
 
 }  // namespace
 
-ExecutionId Catalog::import_execution(const Catalog& source, ExecutionId id) {
+ExecutionId Catalog::import_execution(const Catalog& source, ExecutionId id,
+                                     const Catalog* references) {
   impl_->require_writable("import_execution");
   const auto execution = source.execution(id);
   if (!execution) {
@@ -66,13 +67,14 @@ ExecutionId Catalog::import_execution(const Catalog& source, ExecutionId id) {
   }
 
   StageOutputs outputs = source.outputs(id);
+  const Catalog& ids = references ? *references : source;
   if (outputs.fit) {
-    for (ExecutionId& run : outputs.fit->runs) run = map_execution(source, *this, run, *execution);
+    for (ExecutionId& run : outputs.fit->runs) run = map_execution(ids, *this, run, *execution);
   }
   for (Prediction& prediction : outputs.predictions) {
-    if (prediction.fit) prediction.fit = map_fit(source, *this, *prediction.fit, *execution);
+    if (prediction.fit) prediction.fit = map_fit(ids, *this, *prediction.fit, *execution);
     if (prediction.compared_run) {
-      prediction.compared_run = map_execution(source, *this, *prediction.compared_run, *execution);
+      prediction.compared_run = map_execution(ids, *this, *prediction.compared_run, *execution);
     }
   }
   results::validate_records(outputs);

@@ -1,7 +1,8 @@
 // The executor seam: how stage invocations become running processes. The runner hands each
 // stage execution to an Executor with the jobs it must wait for; the executor starts it when
-// those succeeded (LocalExecutor: a child process; SlurmExecutor: an sbatch job with
-// --dependency=afterok), reports state changes on poll(), and cancels on request.
+// those succeeded (LocalExecutor: a child process; SlurmExecutor: an sbatch job or job array
+// task with --dependency=afterok/aftercorr), reports state changes on poll(), and cancels on
+// request.
 #pragma once
 
 #include <filesystem>
@@ -44,9 +45,12 @@ class Executor {
   virtual void cancel(const std::string& id) = 0;
   /// True while some submitted job has not yet been reported final.
   virtual bool busy() const = 0;
-  /// The commands submit() would issue for this invocation, for --dry-run (shell quoted).
+  /// For --dry-run, in submission order: a line for this invocation (shell quoted), which it may
+  /// also keep to describe with the others (SLURM job arrays); nothing is submitted.
   virtual std::vector<std::string> describe(const Invocation& invocation,
-                                            const std::vector<std::string>& after_names) const = 0;
+                                            const std::vector<std::string>& after_names) = 0;
+  /// For --dry-run, after every describe(): the commands that would submit them all.
+  virtual std::vector<std::string> describe_submissions() { return {}; }
 };
 
 /// A command line quoted for a POSIX shell.

@@ -186,7 +186,7 @@ bool LocalExecutor::busy() const {
 }
 
 std::vector<std::string> LocalExecutor::describe(
-    const Invocation& invocation, const std::vector<std::string>& after_names) const {
+    const Invocation& invocation, const std::vector<std::string>& after_names) {
   std::string line = shell_quote(invocation.argv);
   if (!after_names.empty()) {
     line += "    # after";

@@ -22,7 +22,7 @@ class LocalExecutor final : public Executor {
   void cancel(const std::string& id) override;
   bool busy() const override;
   std::vector<std::string> describe(const Invocation& invocation,
-                                    const std::vector<std::string>& after_names) const override;
+                                    const std::vector<std::string>& after_names) override;
 
  private:
   struct Job {

@@ -120,7 +120,7 @@ int command_run(const RunFlags& flags, const char* argv0) {
     settings.shards = true;
     // On a cluster each job gets what the workflow asks for, not a share of this machine.
     settings.threads = std::max(1, flags.threads_per_job);
-    executor = std::make_unique<SlurmExecutor>(spec, settings.work_dir / "slurm");
+    executor = std::make_unique<SlurmExecutor>(spec, settings.work_dir / "slurm", std::cout);
   } else {
     executor = std::make_unique<LocalExecutor>(flags.jobs);
   }
@@ -128,6 +128,9 @@ int command_run(const RunFlags& flags, const char* argv0) {
     std::cout << "commands (" << (slurm ? "sbatch" : std::to_string(flags.jobs) + " job(s) at a time")
               << ", " << settings.threads << " thread(s) each):\n";
     run_plan(plan, resolutions, *executor, settings, true, std::cout);
+    const std::vector<std::string> submissions = executor->describe_submissions();
+    if (!submissions.empty()) std::cout << "submissions (J<n>: the job id sbatch would print):\n";
+    for (const std::string& line : submissions) std::cout << "  " << line << "\n";
     return kExitOk;
   }
   if (slurm) merge_leftover_shards(catalog, settings);

@@ -6,6 +6,8 @@ chuteflow_build_packages=(
   libsqlite3-dev sqlite3 libeigen3-dev libboost-dev zlib1g-dev libpng-dev fonts-dejavu-core nlohmann-json3-dev libfftw3-dev libceres-dev
   libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox
 )
+# The SLURM test (ctest label `slurm`) runs a single-host SLURM.
+chuteflow_slurm_packages=(slurm-wlm munge)
 
 chuteflow_install_missing() {
   local missing=()

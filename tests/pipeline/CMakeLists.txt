@@ -13,12 +13,15 @@ foreach(area sample report)
   endif()
 endforeach()
 
+# The SLURM executor's planning and the shard merge (no cluster needed).
+chuteflow_add_test(pipeline_slurm_executor_test SOURCES slurm/slurm_executor_test.cpp
+  LIBS chuteflow::pipeline)
 # A real single-host SLURM (slurmctld + slurmd + munge, configured by the script in a temporary
-# folder); needs root to install or start them, so it is labelled and left out of the default run.
+# folder); needs root to start them, so it is labelled and left out of the default run
+# (scripts/test.sh runs it after the default suite). Exit 77: SLURM cannot run here (skipped).
 add_test(NAME pipeline_slurm_test
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
-          ${PROJECT_SOURCE_DIR})
-set_tests_properties(pipeline_slurm_test PROPERTIES LABELS slurm TIMEOUT 900)
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+set_tests_properties(pipeline_slurm_test PROPERTIES LABELS slurm TIMEOUT 600 SKIP_RETURN_CODE 77)
 
 # The stage executables end to end (seconds: 200 particles, 20 t0 of flow).
 chuteflow_add_test(pipeline_end_to_end_test SOURCES end_to_end_test.cpp LIBS chuteflow::db)

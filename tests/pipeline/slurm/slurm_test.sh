@@ -1,50 +1,84 @@
 #!/usr/bin/env bash
-# The SLURM executor against a REAL single-host SLURM: installs slurm-wlm and munge when missing
-# (Debian, needs root), configures slurmctld and slurmd in a temporary folder, runs a tiny
-# two-angle workflow through sbatch, and checks that
-#   1. the catalog's bulk rows equal EXACTLY those of the same workflow run by the local executor;
-#   2. a job cancelled with scancel mid-run leaves the catalog as it was, is reported with SLURM's
-#      state, and a rerun resubmits only what is missing and completes.
-# Stops the daemons it started (by pid) on exit.
-# Usage: slurm_test.sh BIN_DIR SOURCE_DIR
+# The SLURM executor against a REAL single-host SLURM: configures munged, slurmctld and slurmd
+# in a temporary folder (free ports, 127.0.0.1, no systemd, nothing under /etc or /var), runs a
+# tiny two-angle workflow through sbatch, and checks that
+#   1. --dry-run prints the sbatch commands: the two flows one job array after the settle job,
+#      the two samples an array following it task by task (aftercorr);
+#   2. the catalog's bulk rows equal EXACTLY those of the same workflow run by the local executor,
+#      and `chuteflow status` shows each stage's SLURM job state;
+#   3. a flow task cancelled with scancel mid-run leaves the catalog as it was, is reported with
+#      SLURM's state, its sample is cancelled by SLURM, and the rerun submits only those two;
+#   4. a job that exceeds its time limit is reported TIMEOUT with SLURM's reason and merges nothing.
+# Every daemon runs under `timeout` and is stopped (by pid) on exit, after its jobs are cancelled.
+# Exits 77 (ctest: skipped) where SLURM cannot run: not root, or slurm-wlm/munge not installed.
+# Usage: slurm_test.sh BIN_DIR
 set -euo pipefail
 bin=$(realpath "$1")
-src=$(realpath "$2")
+skip() { echo "SKIP: $*"; exit 77; }
+[ "$(id -u)" -eq 0 ] || skip "the SLURM test starts slurmd, which needs root"
+for tool in munged slurmctld slurmd sbatch squeue scancel; do
+  command -v "$tool" >/dev/null || skip "$tool missing: install slurm-wlm and munge (scripts/deps.sh)"
+done
+
+limit=600  # seconds any daemon or runner may live: nothing outlives a hung test
 work=$(mktemp -d /tmp/chuteflow-slurm.XXXXXX)
 pids=()
 cleanup() {
   local status=$?
-  if [ "$status" -ne 0 ]; then
-    for log in "$work"/*.db.runs/*/logs/*.log; do [ -f "$log" ] && { echo "== $log"; tail -n 20 "$log"; }; done
+  trap - EXIT INT TERM
+  if [ "$status" -ne 0 ] && [ "$status" -ne 77 ]; then
+    for log in "$work"/*.db.runs/*/logs/*.log "$work"/slurm*.log "$work"/munged.out; do
+      [ -f "$log" ] && { echo "== $log"; tail -n 20 "$log"; }
+    done
+  fi
+  if [ -n "${SLURM_CONF:-}" ]; then
+    jobs=$(timeout 10 squeue -h -o %A 2>/dev/null | sort -u | tr '\n' ' ' || true)
+    [ -z "$jobs" ] || timeout 10 scancel $jobs 2>/dev/null || true
+    for _ in $(seq 20); do
+      [ -z "$(timeout 5 squeue -h -t R,CG -o %A 2>/dev/null)" ] && break
+      sleep 0.5
+    done
   fi
   for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null || true; done
   for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
   rm -rf "$work"
+  exit "$status"
 }
 trap cleanup EXIT
+trap 'exit 130' INT TERM
 
-if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
-  if [ "$(id -u)" -ne 0 ]; then echo "SKIP: slurm-wlm/munge missing and not root"; exit 0; fi
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends slurm-wlm munge
-fi
+fail() { echo "FAIL: $*"; exit 1; }
+port_free() { ! (exec 3<>"/dev/tcp/127.0.0.1/$1") 2>/dev/null; }
+pick_port() {
+  local port
+  for _ in $(seq 50); do
+    port=$((20000 + RANDOM % 40000))
+    if port_free "$port" && port_free "$((port + 1))"; then echo "$port"; return; fi
+  done
+  fail "no free port pair"
+}
 
 # munge: a private key and socket in the temp folder.
-mkdir -p "$work/munge" && chmod 700 "$work/munge"
+mkdir -p "$work/munge" "$work/munge-run" && chmod 700 "$work/munge" && chmod 755 "$work/munge-run"
 dd if=/dev/urandom of="$work/munge/munge.key" bs=1024 count=1 status=none
 chmod 400 "$work/munge/munge.key"
-munged --force --key-file="$work/munge/munge.key" --socket="$work/munge/socket" \
-  --pid-file="$work/munge/munged.pid" --log-file="$work/munge/munged.log" \
-  --seed-file="$work/munge/seed" --foreground &
+timeout -k 5 "$limit" munged --force --foreground --key-file="$work/munge/munge.key" \
+  --socket="$work/munge-run/socket" --pid-file="$work/munge/munged.pid" \
+  --log-file="$work/munge/munged.log" --seed-file="$work/munge/seed" > "$work/munged.out" 2>&1 &
 pids+=($!)
+for _ in $(seq 50); do [ -S "$work/munge-run/socket" ] && break; sleep 0.1; done
+[ -S "$work/munge-run/socket" ] || fail "munged did not start"
 
-host=$(hostname -s)
-cpus=$(nproc)
+node=$(uname -n | cut -d. -f1)
+port=$(pick_port)
 mkdir -p "$work/state" "$work/spool"
 cat > "$work/slurm.conf" <<CONF
 ClusterName=chuteflow-test
-SlurmctldHost=$host
+SlurmctldHost=$node(127.0.0.1)
+SlurmctldPort=$port
+SlurmdPort=$((port + 1))
 AuthType=auth/munge
-AuthInfo=socket=$work/munge/socket
+AuthInfo=socket=$work/munge-run/socket
 CredType=cred/munge
 SlurmUser=root
 SlurmdUser=root
@@ -54,8 +88,6 @@ SlurmctldPidFile=$work/slurmctld.pid
 SlurmdPidFile=$work/slurmd.pid
 SlurmctldLogFile=$work/slurmctld.log
 SlurmdLogFile=$work/slurmd.log
-SlurmctldPort=16817
-SlurmdPort=16818
 ProctrackType=proctrack/linuxproc
 TaskPlugin=task/none
 MpiDefault=none
@@ -67,69 +99,117 @@ AccountingStorageType=accounting_storage/none
 JobAcctGatherType=jobacct_gather/none
 JobCompType=jobcomp/none
 MinJobAge=600
-NodeName=$host CPUs=$cpus State=UNKNOWN
-PartitionName=debug Nodes=$host Default=YES MaxTime=INFINITE State=UP
+NodeName=$node NodeAddr=127.0.0.1 CPUs=$(nproc) State=UNKNOWN
+PartitionName=debug Nodes=$node Default=YES MaxTime=INFINITE State=UP
 CONF
 export SLURM_CONF="$work/slurm.conf"
-slurmctld -D -f "$SLURM_CONF" &
+timeout -k 5 "$limit" slurmctld -D -f "$SLURM_CONF" > "$work/slurmctld.out" 2>&1 &
 pids+=($!)
-slurmd -D -f "$SLURM_CONF" &
+timeout -k 5 "$limit" slurmd -D -N "$node" -f "$SLURM_CONF" > "$work/slurmd.out" 2>&1 &
 pids+=($!)
 for _ in $(seq 60); do
-  if sinfo -h -o %t 2>/dev/null | grep -q idle; then break; fi
+  if timeout 5 sinfo -h -o %t 2>/dev/null | grep -q idle; then break; fi
   sleep 1
 done
-sinfo -h -o %t | grep -q idle || { echo "FAIL: slurm did not come up"; cat "$work"/*.log; exit 1; }
+timeout 5 sinfo -h -o %t | grep -q idle || {
+  cat "$work"/slurm*.log "$work"/slurm*.out
+  fail "slurm did not come up"
+}
+echo "slurm up: node $node, ports $port/$((port + 1)), $SECONDS s"
 
-# The tiny workflow: two angles, 200 particles, a short flow.
+# The tiny workflow: two angles, 500 particles, 40 t0 of flow. The test compares executors, not
+# physics: the sample takes the last third of so short a run as steady (significance 1000,
+# tolerance 0.9) so that both angles have bulk rows to compare.
 cat > "$work/tiny.json" <<'JSON'
 {
   "name": "tiny",
-  "scene": {"box_x": 6, "box_z": 6, "particle_count": 200, "seed": 3,
-            "contact": {"young_modulus_pa": 1.0e5, "restitution": 0.5, "friction": 0.5},
+  "scene": {"box_x": 6, "box_z": 6, "particle_count": 500, "seed": 3,
+            "contact": {"young_modulus_pa": 1.0e6, "restitution": 0.5, "friction": 0.5},
             "insertion": {"height": 40}, "settle": {"max_time": 100}},
-  "flow": {"theta_deg": 24, "duration": 10, "output_interval": 0.1, "profile_interval": 0.5,
-           "checkpoint_interval": 5},
+  "flow": {"theta_deg": 24, "duration": 40, "output_interval": 0.1, "profile_interval": 0.5,
+           "checkpoint_interval": 10},
+  "sample": {"steady": {"significance": 1000, "relative_tolerance": 0.9}},
   "studies": [{"vary": {"flow.theta_deg": [22, 26]}}],
   "report": {"enabled": false}
 }
 JSON
 cd "$work"
-bulk_rows() {  # everything but the row ids, which depend on the order of merging
-  "$bin/chuteflow" query bulk --catalog "$1" --format csv |
-    cut -d, -f3- | sort
+cf() { timeout -k 5 300 "$bin/chuteflow" "$@"; }
+bulk_rows() {  # the rows without the header and the run ids, which depend on the merge order
+  cf query bulk --catalog "$1" --format csv | tail -n +2 | cut -d, -f3- | sort
 }
+journal=slurm.db.runs/tiny/slurm/jobs.tsv
+executions() { sqlite3 "file:$1?mode=ro" "SELECT count(*) FROM execution"; }
+last_job() { awk -F'\t' -v name="$1" '$2 == name { id = $1 } END { print id }' "$journal"; }
 
 echo "== local executor"
-"$bin/chuteflow" run tiny.json --catalog local.db --jobs 2
+cf run tiny.json --catalog local.db --jobs 2 > local.log
+echo "local: $SECONDS s"
+
 echo "== slurm executor"
-"$bin/chuteflow" run tiny.json --catalog slurm.db --executor slurm --dry-run | grep -q "sbatch --parsable"
-"$bin/chuteflow" run tiny.json --catalog slurm.db --executor slurm
-"$bin/chuteflow" status tiny.json --catalog slurm.db
-diff <(bulk_rows local.db) <(bulk_rows slurm.db) || { echo "FAIL: bulk rows differ"; exit 1; }
-[ "$(bulk_rows slurm.db | wc -l)" -ge 1 ] || { echo "FAIL: no bulk rows"; exit 1; }
-echo "bulk rows identical: $(bulk_rows slurm.db | wc -l) rows"
-"$bin/chuteflow" run tiny.json --catalog slurm.db --executor slurm | grep -q "everything is up to date" ||
-  { echo "FAIL: second run not up to date"; exit 1; }
+cf run tiny.json --catalog slurm.db --executor slurm --dry-run > dry.log
+cat dry.log
+grep -q "J1: sbatch --parsable '--job-name=cf-settle" dry.log || fail "no sbatch for the settle"
+grep -q -- "--array=0-1 '--job-name=cf-flow\[2\]'.* --dependency=afterok:J1 " dry.log ||
+  fail "the two flows are not one array after the settle"
+grep -q -- "--array=0-1 '--job-name=cf-sample\[2\]'.* --dependency=aftercorr:J2 " dry.log ||
+  fail "the samples do not follow the flows task by task"
+cf run tiny.json --catalog slurm.db --executor slurm | tee slurm.log
+grep -q "submitted SLURM job array .*_1 flow theta_deg=26" slurm.log || fail "no flow array"
+cf status tiny.json --catalog slurm.db | tee status.log
+[ "$(grep -c "slurm job [0-9]*_[01]: COMPLETED" status.log)" -eq 4 ] ||
+  fail "status does not show the four array tasks COMPLETED"
+diff <(bulk_rows local.db) <(bulk_rows slurm.db) || fail "bulk rows differ"
+rows=$(bulk_rows slurm.db | wc -l)
+[ "$rows" -eq 2 ] || fail "$rows bulk rows, not one per angle"
+echo "bulk rows identical: $rows rows; $SECONDS s"
+cf run tiny.json --catalog slurm.db --executor slurm | grep -q "everything is up to date" ||
+  fail "second run not up to date"
+
+echo "== a time limit exceeded (in the background)"
+sed -e 's/"name": "tiny"/"name": "slow"/' -e 's/"duration": 40/"duration": 100000/' \
+  -e 's/\[22, 26\]/[24]/' tiny.json > slow.json
+cf run slow.json --catalog slurm.db --executor slurm --time-limit 1 > slow.log 2>&1 &
+slow=$!
 
 echo "== scancel mid-run"
-sed 's/"duration": 10/"duration": 40/' tiny.json > long.json
-before=$(bulk_rows slurm.db | wc -l)
-"$bin/chuteflow" run long.json --catalog slurm.db --executor slurm > cancel.log 2>&1 &
+sed 's/"duration": 40/"duration": 60/' tiny.json > long.json
+before=$(executions slurm.db)
+cf run long.json --catalog slurm.db --executor slurm > cancel.log 2>&1 &
 runner=$!
 job=""
-for _ in $(seq 120); do
-  job=$(squeue -h -t RUNNING -n "cf-flow theta_deg=22" -o %i | head -1)
-  [ -n "$job" ] && break
-  sleep 1
+for _ in $(seq 240); do
+  job=$(last_job "flow theta_deg=22")
+  if [ -n "$job" ] && [ -n "$(squeue -h -j "$job" -t RUNNING -o %i 2>/dev/null)" ]; then break; fi
+  job=""
+  sleep 0.5
 done
-[ -n "$job" ] || { echo "FAIL: the flow job never ran"; cat cancel.log; exit 1; }
+[ -n "$job" ] || { cat cancel.log; fail "the flow task never ran"; }
+case "$job" in *_*) ;; *) fail "flow $job is not an array task" ;; esac
 scancel "$job"
-wait "$runner" && { echo "FAIL: runner succeeded despite the cancel"; exit 1; }
-grep -q "CANCELLED" cancel.log || { echo "FAIL: SLURM's reason not reported"; cat cancel.log; exit 1; }
-[ "$(bulk_rows slurm.db | wc -l)" -le "$((before + 1))" ] || { echo "FAIL: catalog changed"; exit 1; }
-"$bin/chuteflow" run long.json --catalog slurm.db --executor slurm --dry-run | grep "\[run" 
-"$bin/chuteflow" run long.json --catalog slurm.db --executor slurm
-"$bin/chuteflow" run long.json --catalog slurm.db --executor slurm | grep -q "everything is up to date" ||
-  { echo "FAIL: rerun did not complete"; exit 1; }
-echo "PASS"
+if wait "$runner"; then cat cancel.log; fail "runner succeeded despite the cancel"; fi
+cat cancel.log
+grep -q "cancelled *flow theta_deg=22: SLURM job $job State=CANCELLED" cancel.log ||
+  fail "SLURM's state of the cancelled task not reported"
+grep -q "cancelled *sample theta_deg=22: .*Reason=DependencyNeverSatisfied" cancel.log ||
+  fail "the cancelled flow's sample was not cancelled by SLURM"
+grep -q "finished  sample theta_deg=26" cancel.log || fail "the other angle did not complete"
+[ "$(executions slurm.db)" -eq "$((before + 2))" ] ||
+  fail "the catalog holds more than the other angle's flow and sample"
+cf status long.json --catalog slurm.db | tee status-cancelled.log
+grep -q "^flow .*theta_deg=22 .*runs .*\[slurm job $job: CANCELLED" status-cancelled.log ||
+  fail "status does not show the cancelled flow missing from the catalog and CANCELLED"
+cf run long.json --catalog slurm.db --executor slurm --dry-run > rerun-plan.log
+[ "$(grep -c '^\[run' rerun-plan.log)" -eq 2 ] || { cat rerun-plan.log; fail "rerun plans more than the cancelled flow and its sample"; }
+cf run long.json --catalog slurm.db --executor slurm > rerun.log || { cat rerun.log; fail "rerun failed"; }
+cf run long.json --catalog slurm.db --executor slurm | grep -q "everything is up to date" ||
+  fail "rerun did not complete"
+[ "$(executions slurm.db)" -eq "$((before + 4))" ] || fail "the rerun did not add the cancelled angle"
+echo "scancel and rerun: $SECONDS s"
+
+if wait "$slow"; then cat slow.log; fail "the job over its time limit succeeded"; fi
+cat slow.log
+grep -q "timed out *flow theta_deg=24: SLURM job [0-9]* State=TIMEOUT Reason=TimeLimit" slow.log ||
+  fail "the time limit was not reported with SLURM's reason"
+[ "$(executions slurm.db)" -eq "$((before + 4))" ] || fail "the timed out job changed the catalog"
+echo "PASS ($SECONDS s)"
