@@ -2,6 +2,10 @@
 
 namespace chuteflow::dem {
 
-std::string_view engine_version() { return CHUTEFLOW_VERSION; }
+// The suffix counts changes of the engine's trajectories within one project version.
+// dem.2: DampingModel::kLiggghts follows LIGGGHTS 3.8's tangential update and Coulomb rule.
+std::string_view engine_version() {
+  return CHUTEFLOW_VERSION "+dem.2";
+}
 
 }  // namespace chuteflow::dem

@@ -45,6 +45,7 @@ HertzMindlin::HertzMindlin(const Params& params) : params_(params) {
   tangential_damping_over_normal_stiffness_ =
       linear_spring_damping * std::sqrt(tangential_over_normal_stiffness_);
   clamp_normal_force_ = params_.damping == DampingModel::kCalibrated;
+  cap_spring_only_ = params_.damping == DampingModel::kLiggghts;
   normal_damping_ = clamp_normal_force_
                         ? hertz_damping_coefficient(params_.restitution, ContactEnd::kForceZero)
                         : linear_spring_damping;

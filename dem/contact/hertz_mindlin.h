@@ -20,21 +20,30 @@
 //     (dem/contact/restitution.h), so that the rebound velocity is e_n times the impact velocity.
 //   kLiggghts: c_n = 2 sqrt(5/6) |beta|, beta = ln e / sqrt(ln^2 e + pi^2), and F_n may become
 //     attractive at the end of the contact, exactly as LIGGGHTS 3.8 `model hertz` (limitForce off).
-//     The restitution this really gives is measured in docs/contact.md.
+//     The restitution this really gives is measured in docs/contact.md. kLiggghts also selects
+//     LIGGGHTS' tangential update and Coulomb rule (below): it is LIGGGHTS' whole law, for
+//     cross-validation.
 //
 // Tangential (Mindlin 1949, Mindlin & Deresiewicz 1953, in the LIGGGHTS `tangential history` form):
 //   k_t = 8 G* sqrt(R* delta),  gamma_t = 2 sqrt(5/6) |beta| sqrt(m* k_t)  (both damping models)
-//   xi, the tangential spring (stored per contact by the engine, zero at first touch): each call
-//   first turns the old xi into the current tangent plane (project out n, restore |xi|), then adds
-//   v_t dt. Trial force F_t = -k_t xi - gamma_t v_t.
-//   Coulomb: if |F_t| > mu |F_n|, the contact slides: F_t is scaled onto the cone,
-//   F_t <- mu |F_n| F_t / |F_t|, and the spring is reset to carry that force alone,
-//   xi <- -F_t / k_t, so |F_t| <= mu |F_n| always holds and the damping is dropped while sliding
-//   (as in LIGGGHTS). LIGGGHTS differs in testing only the spring part, k_t |xi| > mu |F_n|, so
-//   that spring plus damping may exceed the cone while sticking. LAMMPS gran/hertz/history tests
-//   the total as here but resets xi <- -(F_t + gamma_t v_t) / k_t; where the damping alone
-//   exceeds the cone (first touch at speed) that turns the spring against the slip and the
-//   friction of a sliding contact collapses for several steps, which the rule here avoids.
+//   xi, the tangential spring (stored per contact by the engine, zero at first touch). The
+//   Coulomb limit is mu |F_n| with F_n the total normal force (damping included) in both models;
+//   the update and the cap depend on DampingModel:
+//   kCalibrated: each call first turns the old xi into the current tangent plane (project out n,
+//     restore |xi|), then adds v_t dt. Trial force F_t = -k_t xi - gamma_t v_t. If
+//     |F_t| > mu |F_n|, the contact slides: F_t is scaled onto the cone,
+//     F_t <- mu |F_n| F_t / |F_t|, and the spring is reset to carry that force alone,
+//     xi <- -F_t / k_t, so |F_t| <= mu |F_n| always holds. (LAMMPS granular resets instead
+//     xi <- -(F_t + gamma_t v_t) / k_t; where the damping alone exceeds the cone, at first touch at
+//     speed, that turns the spring against the slip, which the rule here avoids.)
+//   kLiggghts, exactly LIGGGHTS 3.8 `tangential history`: xi <- xi + v_t dt, then the normal
+//     component is removed (|xi| not restored). Only the spring is tested: if k_t |xi| > mu |F_n|
+//     the contact slides with F_t = -mu |F_n| xi / |xi| and xi <- -F_t / k_t, without damping;
+//     otherwise F_t = -k_t xi - gamma_t v_t, which may exceed mu |F_n| (the damping is not
+//     capped). In oblique impacts (v_t / v_n >~ mu) the damping then outweighs the cone early in
+//     each contact, so LIGGGHTS dissipates more tangential energy than the strict cone; the chute
+//     flow depends on it (docs/validation.md).
+//   LIGGGHTS' lever arm is r - delta/2 where the engine uses r (a relative 1e-3 at chute overlaps).
 //
 // Rolling resistance (optional, rolling_friction = mu_r > 0; LIGGGHTS `rolling_friction cdt`,
 // constant directional torque, Ai, Chen, Rotter & Ooi 2011):
@@ -110,6 +119,7 @@ class HertzMindlin {
   double tangential_damping_over_normal_stiffness_;  // gamma_t / sqrt(m* k_n) = c_t sqrt(4 G*/E*)
   double tangential_over_normal_stiffness_;          // k_t / k_n = 4 G* / E*
   bool clamp_normal_force_;  // kCalibrated: F_n >= 0
+  bool cap_spring_only_;     // kLiggghts: Coulomb tests the spring alone
 };
 
 inline HertzMindlin::Result HertzMindlin::evaluate(const Pair& pair, const Geometry& geometry,
@@ -128,20 +138,33 @@ inline HertzMindlin::Result HertzMindlin::evaluate(const Pair& pair, const Geome
   const double coulomb_limit = params_.friction * std::fabs(f_n);
 
   const Eigen::Vector3d v_t = motion.relative_velocity - v_n * n;
-  // Turn the spring into the current tangent plane, keeping its length.
-  const double spring_sq = tangential_spring.squaredNorm();
-  tangential_spring -= tangential_spring.dot(n) * n;
-  const double projected_sq = tangential_spring.squaredNorm();
-  tangential_spring *= projected_sq > 0.0 ? std::sqrt(spring_sq / projected_sq) : 0.0;
-  tangential_spring += v_t * dt;
-
   const double k_t = tangential_over_normal_stiffness_ * k_n;
   const double gamma_t = tangential_damping_over_normal_stiffness_ * sqrt_m_k_n;
-  Eigen::Vector3d f_t = -k_t * tangential_spring - gamma_t * v_t;
-  const double f_t_sq = f_t.squaredNorm();
-  if (f_t_sq > coulomb_limit * coulomb_limit) {
-    f_t *= coulomb_limit / std::sqrt(f_t_sq);
-    tangential_spring = -f_t / k_t;
+  Eigen::Vector3d f_t;
+  if (cap_spring_only_) {
+    tangential_spring += v_t * dt;
+    tangential_spring -= tangential_spring.dot(n) * n;
+    f_t = -k_t * tangential_spring;
+    const double spring_force_sq = f_t.squaredNorm();
+    if (spring_force_sq > coulomb_limit * coulomb_limit) {
+      f_t *= coulomb_limit / std::sqrt(spring_force_sq);
+      tangential_spring = -f_t / k_t;
+    } else {
+      f_t -= gamma_t * v_t;
+    }
+  } else {
+    // Turn the spring into the current tangent plane, keeping its length.
+    const double spring_sq = tangential_spring.squaredNorm();
+    tangential_spring -= tangential_spring.dot(n) * n;
+    const double projected_sq = tangential_spring.squaredNorm();
+    tangential_spring *= projected_sq > 0.0 ? std::sqrt(spring_sq / projected_sq) : 0.0;
+    tangential_spring += v_t * dt;
+    f_t = -k_t * tangential_spring - gamma_t * v_t;
+    const double f_t_sq = f_t.squaredNorm();
+    if (f_t_sq > coulomb_limit * coulomb_limit) {
+      f_t *= coulomb_limit / std::sqrt(f_t_sq);
+      tangential_spring = -f_t / k_t;
+    }
   }
 
   Result result{f_n * n + f_t, Eigen::Vector3d::Zero()};

@@ -10,6 +10,11 @@ chuteflow_add_test(dem_engine_test
     settle_test.cpp
   LIBS chuteflow::dem)
 
+# LIGGGHTS' tangential rule (kLiggghts) term by term and a sliding-to-rolling trajectory.
+chuteflow_add_test(dem_liggghts_law_test
+  SOURCES liggghts_law_test.cpp
+  LIBS chuteflow::dem)
+
 # The full paper scene (8000 particles on a 20 d x 20 d base): minutes.
 chuteflow_add_test(dem_engine_slow_test
   SOURCES settle_paper_test.cpp

@@ -177,9 +177,11 @@ TEST(HertzMindlin, TangentialForceNeverExceedsCoulombAndSlidingSitsOnTheCone) {
     const double z = unit(rng);
     return Eigen::Vector3d(x, y, z) * scale;
   };
+  // kCalibrated only: kLiggghts follows LIGGGHTS' rule, whose damping may exceed the cone
+  // (tests/dem/liggghts_law_test.cpp).
   int sliding = 0;
-  for (const DampingModel model : {DampingModel::kCalibrated, DampingModel::kLiggghts}) {
-    const HertzMindlin law({kYoung, kPoisson, 0.4, 0.3, model, 0.0});
+  {
+    const HertzMindlin law({kYoung, kPoisson, 0.4, 0.3, DampingModel::kCalibrated, 0.0});
     for (int trial = 0; trial < 20000; ++trial) {
       const Eigen::Vector3d n = random_vector(1.0).normalized();
       const double delta = overlap(rng);
