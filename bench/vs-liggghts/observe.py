@@ -18,8 +18,12 @@ Steady window: snapshots with t >= steady_from, cut into B contiguous blocks; th
 mean of the block means; its error sigma is the larger of stdev(block means) / sqrt(B) and
 sqrt(var 2 t_int / n) (t_int the integrated autocorrelation time of the series, n snapshots),
 since blocks shorter than a few t_int understate the error; the drift (last block mean - first)
-shows whether the window really is steady. Two codes agree
-when |a - b| <= 2 sqrt(sigma_a^2 + sigma_b^2).
+shows whether the window really is steady.
+Ensembles: a code named on several dumps (CODE=PATH1 CODE=PATH2 ..., independent beds or seeds
+run with one protocol) is reported as the mean over its runs of each run's window mean, with
+sigma = stdev(run means) / sqrt(runs): the spread of independent runs, which includes the slow
+swings that one run's blocks understate; the mean single-run sigma is printed beside it.
+Two codes agree when |a - b| <= 2 sqrt(sigma_a^2 + sigma_b^2).
 Plain Python (no numpy).
 """
 import argparse
@@ -123,6 +127,23 @@ def correlated_error(values):
     return math.sqrt(var * 2.0 * t_int / n)
 
 
+def ensemble(code_runs):
+    """One code's result: the single run's block average, or over several runs the mean of the
+    run means with the error of their spread (see the module docstring)."""
+    keys = [k for k in code_runs[0] if k != "n"]
+    n = sum(r["n"] for r in code_runs)
+    if len(code_runs) == 1:
+        return {**code_runs[0], "runs": 1, "n": n}
+    out = {"runs": len(code_runs), "n": n, "run_means": {}, "run_sigma": {}}
+    for k in keys:
+        means = [r[k][0] for r in code_runs]
+        out[k] = (statistics.fmean(means), statistics.stdev(means) / math.sqrt(len(means)),
+                  statistics.fmean(r[k][2] for r in code_runs))
+        out["run_means"][k] = means
+        out["run_sigma"][k] = statistics.fmean(r[k][1] for r in code_runs)
+    return out
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("dumps", nargs="+", help="CODE=PATH")
@@ -133,35 +154,43 @@ def main():
     p.add_argument("--series", help="write every snapshot's observables to this TSV")
     args = p.parse_args()
 
-    results, series = {}, []
+    runs, series = {}, []
     for spec in args.dumps:
         code, path = spec.split("=", 1)
         steady = {}
         for step, box_x, box_z, columns, rows in frames(path):
             t = step / STEPS_PER_TAU
             obs = observe(columns, rows, box_x, box_z)
-            series.append((code, t, obs))
+            series.append((code, len(runs.get(code, [])), t, obs))
             if args.steady_from <= t <= args.steady_until:
                 for k, v in obs.items():
                     steady.setdefault(k, []).append(v)
-        results[code] = {k: block_average(v, args.blocks) for k, v in steady.items()}
-        results[code]["n"] = len(steady.get("phi", []))
+        run = {k: block_average(v, args.blocks) for k, v in steady.items()}
+        run["n"] = len(steady.get("phi", []))
+        runs.setdefault(code, []).append(run)
+    results = {code: ensemble(code_runs) for code, code_runs in runs.items()}
 
     if args.series:
         keys = ["h", "phi", "v_s", "ke", "ke_rot"]
         with open(args.series, "w") as out:
-            out.write("code\tt\t" + "\t".join(keys) + "\n")
-            for code, t, obs in series:
-                out.write(f"{code}\t{t:.3f}\t" + "\t".join(f"{obs.get(k, math.nan):.6g}" for k in keys) + "\n")
+            out.write("code\trun\tt\t" + "\t".join(keys) + "\n")
+            for code, run, t, obs in series:
+                out.write(f"{code}\t{run}\t{t:.3f}\t" + "\t".join(f"{obs.get(k, math.nan):.6g}" for k in keys) + "\n")
 
     keys = ["phi", "v_s", "ke", "ke_rot", "h"]
     print(f"steady window {args.steady_from} <= t <= {args.steady_until} tau, {args.blocks} blocks; "
-          "value +- sigma (larger of block and autocorrelation error)")
+          "value +- sigma (one run: larger of block and autocorrelation error; several runs: "
+          "spread of the run means / sqrt(runs))")
     for code, r in results.items():
-        print(f"  {code:9s} ({r['n']} snapshots): " + "  ".join(
+        print(f"  {code:9s} ({r['runs']} run(s), {r['n']} snapshots): " + "  ".join(
             f"{k} = {r[k][0]:.4f} +- {r[k][1]:.4f}" for k in keys if k in r))
-        print(f"  {'':9s} drift (last - first block): " + "  ".join(
+        print(f"  {'':9s} drift (last - first block, mean over runs): " + "  ".join(
             f"{k} {r[k][2]:+.4f}" for k in keys if k in r))
+        if r["runs"] > 1:
+            print(f"  {'':9s} run means: " + "  ".join(
+                f"{k} " + ",".join(f"{m:.4f}" for m in r["run_means"][k]) for k in keys if k in r))
+            print(f"  {'':9s} mean single-run sigma: " + "  ".join(
+                f"{k} {r['run_sigma'][k]:.4f}" for k in keys if k in r))
     codes = list(results)
     for i, a in enumerate(codes):
         for b in codes[i + 1:]:
