@@ -25,30 +25,46 @@
 
 namespace chuteflow::fit {
 
-/// The laws of a rheology with parameters of scalar type T (double or a Ceres Jet). A null
-/// normal-stress law means f = 0.
+/// One law bound to its parameters of scalar type T (double or a Ceres Jet); unset means absent.
+template <typename T>
+struct BoundLaw {
+  const Law* law = nullptr;
+  const T* parameters = nullptr;
+
+  T value(const T& inertial) const { return evaluate_law(*law, inertial, parameters); }
+  T slope(const T& inertial) const { return law_slope(*law, inertial, parameters); }
+  /// An absent normal-stress law means f = 0.
+  T value_or_zero(const T& inertial) const { return law ? value(inertial) : T(0.0); }
+  T slope_or_zero(const T& inertial) const { return law ? slope(inertial) : T(0.0); }
+};
+
+/// The laws of a rheology with parameters of scalar type T; friction and dilatancy are required,
+/// the normal-stress laws optional.
 template <typename T>
 struct RheologyView {
-  const Law* friction = nullptr;
-  const T* friction_parameters = nullptr;
-  const Law* dilatancy = nullptr;
-  const T* dilatancy_parameters = nullptr;
-  const Law* first_normal = nullptr;
-  const T* first_normal_parameters = nullptr;
-  const Law* second_normal = nullptr;
-  const T* second_normal_parameters = nullptr;
+  BoundLaw<T> friction;
+  BoundLaw<T> dilatancy;
+  BoundLaw<T> first_normal;
+  BoundLaw<T> second_normal;
 
-  T mu(const T& inertial) const { return evaluate_law(*friction, inertial, friction_parameters); }
-  T phi(const T& inertial) const {
-    return evaluate_law(*dilatancy, inertial, dilatancy_parameters);
+  BoundLaw<T>& operator[](Quantity quantity) {
+    switch (quantity) {
+      case Quantity::kFriction:
+        return friction;
+      case Quantity::kSolidsFraction:
+        return dilatancy;
+      case Quantity::kFirstNormalStress:
+        return first_normal;
+      case Quantity::kSecondNormalStress:
+        break;
+    }
+    return second_normal;
   }
-  T f1(const T& inertial) const {
-    return first_normal ? evaluate_law(*first_normal, inertial, first_normal_parameters) : T(0.0);
-  }
-  T f2(const T& inertial) const {
-    return second_normal ? evaluate_law(*second_normal, inertial, second_normal_parameters)
-                         : T(0.0);
-  }
+
+  T mu(const T& inertial) const { return friction.value(inertial); }
+  T phi(const T& inertial) const { return dilatancy.value(inertial); }
+  T f1(const T& inertial) const { return first_normal.value_or_zero(inertial); }
+  T f2(const T& inertial) const { return second_normal.value_or_zero(inertial); }
   /// k(I) = 1 + (f2 - f1) / 3 = sigma_yy / P.
   T pressure_factor(const T& inertial) const {
     return T(1.0) + (f2(inertial) - f1(inertial)) / T(3.0);
@@ -59,10 +75,8 @@ struct RheologyView {
   }
   /// db/dI.
   T balance_slope(const T& inertial, double tan_theta) const {
-    T df = T(0.0);
-    if (second_normal) df += law_slope(*second_normal, inertial, second_normal_parameters);
-    if (first_normal) df -= law_slope(*first_normal, inertial, first_normal_parameters);
-    return law_slope(*friction, inertial, friction_parameters) - T(tan_theta) * df / T(3.0);
+    const T df = second_normal.slope_or_zero(inertial) - first_normal.slope_or_zero(inertial);
+    return friction.slope(inertial) - T(tan_theta) * df / T(3.0);
   }
 };
 

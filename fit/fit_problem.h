@@ -56,25 +56,7 @@ template <typename T>
 RheologyView<T> view_from_blocks(const std::vector<LawBlock>& blocks, T const* const* p) {
   RheologyView<T> view;
   for (std::size_t b = 0; b < blocks.size(); ++b) {
-    const Law* law = &blocks[b].law;
-    switch (quantity_of(*law)) {
-      case Quantity::kFriction:
-        view.friction = law;
-        view.friction_parameters = p[b];
-        break;
-      case Quantity::kSolidsFraction:
-        view.dilatancy = law;
-        view.dilatancy_parameters = p[b];
-        break;
-      case Quantity::kFirstNormalStress:
-        view.first_normal = law;
-        view.first_normal_parameters = p[b];
-        break;
-      case Quantity::kSecondNormalStress:
-        view.second_normal = law;
-        view.second_normal_parameters = p[b];
-        break;
-    }
+    view[quantity_of(blocks[b].law)] = {&blocks[b].law, p[b]};
   }
   return view;
 }

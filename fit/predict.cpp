@@ -119,18 +119,17 @@ std::string_view status_text(FlowStatus status) {
 }
 
 RheologyView<double> view_of(const Rheology& rheology, bool normal_stress_differences) {
+  const auto bind = [](const LawParameters& bound) {
+    return BoundLaw<double>{&bound.law, bound.values.data()};
+  };
   RheologyView<double> view;
-  view.friction = &rheology.friction.law;
-  view.friction_parameters = rheology.friction.values.data();
-  view.dilatancy = &rheology.dilatancy.law;
-  view.dilatancy_parameters = rheology.dilatancy.values.data();
+  view.friction = bind(rheology.friction);
+  view.dilatancy = bind(rheology.dilatancy);
   if (normal_stress_differences && rheology.first_normal) {
-    view.first_normal = &rheology.first_normal->law;
-    view.first_normal_parameters = rheology.first_normal->values.data();
+    view.first_normal = bind(*rheology.first_normal);
   }
   if (normal_stress_differences && rheology.second_normal) {
-    view.second_normal = &rheology.second_normal->law;
-    view.second_normal_parameters = rheology.second_normal->values.data();
+    view.second_normal = bind(*rheology.second_normal);
   }
   return view;
 }
