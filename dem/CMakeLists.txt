@@ -4,7 +4,9 @@ add_library(chuteflow_dem STATIC
   base.cpp
   drivers/flow.cpp
   drivers/settle.cpp
+  force_kernel.cpp
   neighbor_list.cpp
+  presets.cpp
   scene.cpp
   serialization.cpp
   simulation.cpp
@@ -25,4 +27,7 @@ target_link_libraries(chuteflow_dem
 # sqrt without the errno check (its result is correctly rounded either way): no effect on the
 # numbers, fewer branches in the force kernel. No -march: results stay the same on any x86-64.
 target_compile_options(chuteflow_dem PRIVATE -fno-math-errno)
+# The batched contact law is a loop of selects; GCC vectorizes it only when a comparison may not
+# trap (FP exceptions are never unmasked here). Values are unchanged: no reassociation, no FMA.
+set_source_files_properties(force_kernel.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 include(${CMAKE_CURRENT_SOURCE_DIR}/measure/measure.cmake OPTIONAL)

@@ -26,33 +26,52 @@ std::uint64_t fnv1a(std::span<const std::byte> bytes) {
   return hash;
 }
 
+// The payload's fields are listed once, in transfer(); a Writer and a Reader each give io() its
+// direction. Every value is stored raw (trivially copyable, little-endian), an Eigen vector as
+// its three doubles, a vector as its u64 length and its elements, the scene as its canonical
+// JSON text.
+
+/// Bytes a value of T takes in the payload (for the corrupt-length check of arrays).
+template <class T>
+constexpr std::size_t encoded_size() {
+  if constexpr (std::is_same_v<T, Eigen::Vector3d>) {
+    return 3 * sizeof(double);
+  } else if constexpr (std::is_same_v<T, Contact>) {
+    return 2 * sizeof(std::int32_t) + 2 * encoded_size<Eigen::Vector3d>();
+  } else {
+    return sizeof(T);
+  }
+}
+
 class Writer {
  public:
   template <class T>
-  void value(const T& v) {
-    static_assert(std::is_trivially_copyable_v<T>);
+  requires std::is_trivially_copyable_v<T>
+  void io(const T& v) {
     const auto* begin = reinterpret_cast<const std::byte*>(&v);
     bytes_.insert(bytes_.end(), begin, begin + sizeof(T));
   }
-  void vector3(const Eigen::Vector3d& v) {
-    for (int c = 0; c < 3; ++c) value(v[c]);
+  void io(const Eigen::Vector3d& v) {
+    for (int c = 0; c < 3; ++c) io(v[c]);
+  }
+  void io(const Phase& phase) { io(static_cast<std::uint8_t>(phase)); }
+  void io(const Contact& c) {
+    io(c.id);
+    io(c.partner);
+    io(c.spring);
+    io(c.force);
   }
   template <class T>
-  void array(const std::vector<T>& values) {
-    value(static_cast<std::uint64_t>(values.size()));
-    for (const T& v : values) {
-      if constexpr (std::is_same_v<T, Eigen::Vector3d>) {
-        vector3(v);
-      } else {
-        value(v);
-      }
-    }
+  void io(const std::vector<T>& values) {
+    io(static_cast<std::uint64_t>(values.size()));
+    for (const T& v : values) io(v);
   }
-  void text(const std::string& s) {
-    value(static_cast<std::uint64_t>(s.size()));
+  void io(const std::string& s) {
+    io(static_cast<std::uint64_t>(s.size()));
     const auto* begin = reinterpret_cast<const std::byte*>(s.data());
     bytes_.insert(bytes_.end(), begin, begin + s.size());
   }
+  void io(const SceneConfig& scene) { io(scene.to_json().dump()); }
   std::vector<std::byte>& bytes() { return bytes_; }
 
  private:
@@ -64,41 +83,59 @@ class Reader {
   explicit Reader(std::span<const std::byte> bytes) : bytes_(bytes) {}
 
   template <class T>
-  T value() {
-    static_assert(std::is_trivially_copyable_v<T>);
-    T v;
-    std::memcpy(&v, take(sizeof(T)).data(), sizeof(T));
-    return v;
+  requires std::is_trivially_copyable_v<T>
+  void io(T& v) { std::memcpy(&v, take(sizeof(T)).data(), sizeof(T)); }
+  void io(Eigen::Vector3d& v) {
+    for (int c = 0; c < 3; ++c) io(v[c]);
   }
-  Eigen::Vector3d vector3() {
-    Eigen::Vector3d v;
-    for (int c = 0; c < 3; ++c) v[c] = value<double>();
-    return v;
+  void io(Phase& phase) {
+    std::uint8_t code = 0;
+    io(code);
+    if (code > static_cast<std::uint8_t>(Phase::kFlowing)) {
+      throw SerializationError("state buffer is corrupt: unknown phase");
+    }
+    phase = static_cast<Phase>(code);
+  }
+  void io(Contact& c) {
+    io(c.id);
+    io(c.partner);
+    io(c.spring);
+    io(c.force);
   }
   template <class T>
-  std::vector<T> array() {
-    const auto count = value<std::uint64_t>();
-    const std::size_t element = std::is_same_v<T, Eigen::Vector3d> ? 3 * sizeof(double) : sizeof(T);
-    if (count > remaining() / element) {
+  void io(std::vector<T>& values) {
+    std::uint64_t count = 0;
+    io(count);
+    if (count > remaining() / encoded_size<T>()) {
       throw SerializationError("state buffer is corrupt: an array of " + std::to_string(count) +
                                " elements does not fit in the remaining " +
                                std::to_string(remaining()) + " bytes");
     }
-    std::vector<T> values(count);
-    for (auto& v : values) {
-      if constexpr (std::is_same_v<T, Eigen::Vector3d>) {
-        v = vector3();
-      } else {
-        v = value<T>();
-      }
-    }
-    return values;
+    values.resize(count);
+    for (T& v : values) io(v);
   }
-  std::string text() {
-    const auto size = value<std::uint64_t>();
+  void io(std::string& s) {
+    std::uint64_t size = 0;
+    io(size);
     if (size > remaining()) throw SerializationError("state buffer is corrupt: bad string size");
     const auto bytes = take(size);
-    return std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+    s.assign(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  }
+  void io(SceneConfig& scene) {
+    std::string text;
+    io(text);
+    try {
+      scene = SceneConfig::from_json(nlohmann::json::parse(text));
+    } catch (const std::exception& error) {
+      throw SerializationError(std::string("state buffer holds an invalid scene: ") + error.what());
+    }
+  }
+  /// Reads a value of T.
+  template <class T>
+  T value() {
+    T v{};
+    io(v);
+    return v;
   }
   std::size_t remaining() const { return bytes_.size() - offset_; }
 
@@ -118,42 +155,42 @@ class Reader {
   std::size_t offset_ = 0;
 };
 
+/// The payload, in order: the one list of State's fields for both directions.
+template <class Codec, class StateRef>
+void transfer(Codec& codec, StateRef& state) {
+  codec.io(state.scene);
+  codec.io(state.dt);
+  codec.io(state.phase);
+  codec.io(state.theta_rad);
+  codec.io(state.step);
+  codec.io(state.layer_height);
+  auto& p = state.particles;
+  codec.io(p.id);
+  codec.io(p.position);
+  codec.io(p.velocity);
+  codec.io(p.angular_velocity);
+  codec.io(p.force);
+  codec.io(p.torque);
+  codec.io(p.radius);
+  codec.io(p.mass);
+  codec.io(state.base_position);
+  codec.io(state.base_radius);
+  codec.io(state.list_reference_position);
+  codec.io(state.contacts);
+  codec.io(state.large_overlap_warnings);
+  codec.io(state.neighbor_rebuilds);
+}
+
 }  // namespace
 
 std::vector<std::byte> serialize(const State& state) {
   Writer payload;
-  payload.text(state.scene.to_json().dump());
-  payload.value(state.dt);
-  payload.value(static_cast<std::uint8_t>(state.phase));
-  payload.value(state.theta_rad);
-  payload.value(state.step);
-  payload.value(state.layer_height);
-  const Particles& p = state.particles;
-  payload.array(p.id);
-  payload.array(p.position);
-  payload.array(p.velocity);
-  payload.array(p.angular_velocity);
-  payload.array(p.force);
-  payload.array(p.torque);
-  payload.array(p.radius);
-  payload.array(p.mass);
-  payload.array(state.base_position);
-  payload.value(state.base_radius);
-  payload.array(state.list_reference_position);
-  payload.value(static_cast<std::uint64_t>(state.contacts.size()));
-  for (const Contact& c : state.contacts) {
-    payload.value(c.id);
-    payload.value(c.partner);
-    payload.vector3(c.spring);
-    payload.vector3(c.force);
-  }
-  payload.value(state.large_overlap_warnings);
-  payload.value(state.neighbor_rebuilds);
+  transfer(payload, state);
 
   Writer out;
-  for (const char c : kMagic) out.value(c);
-  out.value(kStateFormatVersion);
-  out.value(static_cast<std::uint64_t>(payload.bytes().size()));
+  for (const char c : kMagic) out.io(c);
+  out.io(kStateFormatVersion);
+  out.io(static_cast<std::uint64_t>(payload.bytes().size()));
   std::vector<std::byte> bytes = std::move(out.bytes());
   bytes.insert(bytes.end(), payload.bytes().begin(), payload.bytes().end());
   const std::uint64_t checksum = fnv1a(payload.bytes());
@@ -195,50 +232,12 @@ State deserialize(std::span<const std::byte> bytes) {
 
   Reader in(payload_bytes);
   State state;
-  try {
-    state.scene = SceneConfig::from_json(nlohmann::json::parse(in.text()));
-  } catch (const std::exception& error) {
-    throw SerializationError(std::string("state buffer holds an invalid scene: ") + error.what());
-  }
-  state.dt = in.value<double>();
-  const auto phase = in.value<std::uint8_t>();
-  if (phase > static_cast<std::uint8_t>(Phase::kFlowing)) {
-    throw SerializationError("state buffer is corrupt: unknown phase");
-  }
-  state.phase = static_cast<Phase>(phase);
-  state.theta_rad = in.value<double>();
-  state.step = in.value<std::int64_t>();
-  state.layer_height = in.value<double>();
-  Particles& p = state.particles;
-  p.id = in.array<std::int32_t>();
-  p.position = in.array<Eigen::Vector3d>();
-  p.velocity = in.array<Eigen::Vector3d>();
-  p.angular_velocity = in.array<Eigen::Vector3d>();
-  p.force = in.array<Eigen::Vector3d>();
-  p.torque = in.array<Eigen::Vector3d>();
-  p.radius = in.array<double>();
-  p.mass = in.array<double>();
-  state.base_position = in.array<Eigen::Vector3d>();
-  state.base_radius = in.value<double>();
-  state.list_reference_position = in.array<Eigen::Vector3d>();
-  const auto contacts = in.value<std::uint64_t>();
-  constexpr std::size_t kContactSize = 2 * sizeof(std::int32_t) + 6 * sizeof(double);
-  if (contacts > in.remaining() / kContactSize) {
-    throw SerializationError("state buffer is corrupt: bad contact count");
-  }
-  state.contacts.resize(contacts);
-  for (Contact& c : state.contacts) {
-    c.id = in.value<std::int32_t>();
-    c.partner = in.value<std::int32_t>();
-    c.spring = in.vector3();
-    c.force = in.vector3();
-  }
-  state.large_overlap_warnings = in.value<std::int64_t>();
-  state.neighbor_rebuilds = in.value<std::int64_t>();
+  transfer(in, state);
+  const Particles& p = state.particles;
   const std::size_t n = p.id.size();
   if (p.position.size() != n || p.velocity.size() != n || p.angular_velocity.size() != n ||
-      p.force.size() != n || p.torque.size() != n || p.radius.size() != n ||
-      p.mass.size() != n || in.remaining() != 0) {
+      p.force.size() != n || p.torque.size() != n || p.radius.size() != n || p.mass.size() != n ||
+      in.remaining() != 0) {
     throw SerializationError("state buffer is corrupt: inconsistent array sizes");
   }
   if (!state.list_reference_position.empty() && state.list_reference_position.size() != n) {
@@ -253,8 +252,9 @@ State deserialize(std::span<const std::byte> bytes) {
   }
   const auto base_count = static_cast<std::int64_t>(state.base_position.size());
   for (const Contact& c : state.contacts) {
-    const bool valid_partner = c.partner >= 0 ? static_cast<std::size_t>(c.partner) < n
-                                              : -1 - static_cast<std::int64_t>(c.partner) < base_count;
+    const bool valid_partner = c.partner >= 0
+                                   ? static_cast<std::size_t>(c.partner) < n
+                                   : -1 - static_cast<std::int64_t>(c.partner) < base_count;
     if (c.id < 0 || static_cast<std::size_t>(c.id) >= n || !valid_partner) {
       throw SerializationError("state buffer is corrupt: a contact names a missing particle");
     }

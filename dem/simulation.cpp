@@ -2,8 +2,13 @@
 
 #include <Eigen/Geometry>
 
+#include <omp.h>
+
 #include <algorithm>
+#include <barrier>
 #include <cmath>
+#include <exception>
+#include <optional>
 #include <sstream>
 #include <utility>
 
@@ -120,8 +125,7 @@ std::vector<Contact> Simulation::export_contacts() const {
       if (id_i < id_j) {
         contacts.push_back({id_i, id_j, spring_[k], slot_[list_.incoming_index[k]].force});
       } else {
-        contacts.push_back(
-            {id_j, id_i, -spring_[k], -slot_[list_.incoming_index[k]].force});
+        contacts.push_back({id_j, id_i, -spring_[k], -slot_[list_.incoming_index[k]].force});
       }
     }
     for (std::int32_t k = list_.base_start[i]; k < list_.base_start[i + 1]; ++k) {
@@ -195,126 +199,187 @@ void Simulation::set_theta(double theta_rad) {
 }
 
 void Simulation::advance(std::int64_t steps) {
-  const bool rolling = law_.params().rolling_friction > 0.0;
-  for (std::int64_t s = 0; s < steps; ++s) {
-    if (rolling) {
-      step<true>();
-    } else {
-      step<false>();
+  if (steps <= 0) return;
+  if (law_.params().rolling_friction > 0.0) {
+    run<true>(steps);
+  } else {
+    run<false>(steps);
+  }
+}
+
+kernels::PairKernel Simulation::pair_kernel() {
+  const Particles& p = state_.particles;
+  return {p.position.data(),
+          p.velocity.data(),
+          p.angular_velocity.data(),
+          p.radius.data(),
+          p.mass.data(),
+          list_.row_start.data(),
+          list_.partner.data(),
+          list_.image.data(),
+          list_.incoming_index.data(),
+          spring_.data(),
+          slot_.data(),
+          rolling_.data(),
+          touching_.data(),
+          &law_,
+          &shifts_,
+          state_.dt,
+          limits_.warn_overlap_fraction};
+}
+
+kernels::GatherKernel Simulation::gather_kernel() {
+  Particles& p = state_.particles;
+  return {p.position.data(),
+          state_.list_reference_position.data(),
+          p.velocity.data(),
+          p.angular_velocity.data(),
+          p.force.data(),
+          p.torque.data(),
+          p.radius.data(),
+          p.mass.data(),
+          inverse_mass_.data(),
+          inverse_inertia_.data(),
+          &row_sums_,
+          list_.incoming_start.data(),
+          slot_.data(),
+          rolling_.data(),
+          list_.base_start.data(),
+          list_.base_partner.data(),
+          list_.base_image.data(),
+          state_.base_position.data(),
+          base_spring_.data(),
+          base_force_.data(),
+          base_touching_.data(),
+          &law_,
+          &shifts_,
+          gravity_,
+          state_.base_radius,
+          state_.dt,
+          limits_.warn_overlap_fraction};
+}
+
+namespace {
+
+/// A thread's share of the step, on its own cache line.
+struct alignas(64) TallyShare {
+  kernels::StepTally tally;
+};
+
+kernels::StepTally combine(const std::vector<TallyShare>& shares, int team) {
+  kernels::StepTally total;
+  for (int t = 0; t < team; ++t) total.combine(shares[t].tally);
+  return total;
+}
+
+/// Thread `thread` of `team` takes rows [first, last): about equal shares of particles plus list
+/// entries (the split changes no result, only the balance).
+std::pair<std::int64_t, std::int64_t> row_share(const std::vector<std::int32_t>& row_start,
+                                                int thread, int team) {
+  const auto n = static_cast<std::int64_t>(row_start.size()) - 1;
+  const auto cost = [&](std::int64_t i) { return row_start[i] + i; };
+  const auto first_at = [&](int t) -> std::int64_t {
+    if (t >= team) return n;
+    const std::int64_t target = (cost(n) * t) / team;
+    std::int64_t lo = 0, hi = n;  // the first i with cost(i) >= target
+    while (lo < hi) {
+      const std::int64_t mid = lo + (hi - lo) / 2;
+      if (cost(mid) < target) {
+        lo = mid + 1;
+      } else {
+        hi = mid;
+      }
+    }
+    return lo;
+  };
+  return {first_at(thread), first_at(thread + 1)};
+}
+
+}  // namespace
+
+template <bool kRolling>
+void Simulation::run(std::int64_t steps) {
+  const auto n = static_cast<std::int64_t>(state_.particles.size());
+  const double half_skin = 0.5 * state_.scene.neighbor.skin;
+  std::vector<TallyShare> shares(static_cast<std::size_t>(threads_));
+  std::optional<std::barrier<>> sync;
+  std::exception_ptr rebuild_error;
+  // Written by thread 0 only: the steps done, the last step's tally, the large overlaps.
+  std::int64_t done = 0;
+  kernels::StepTally last;
+  std::int64_t warnings = 0;
+#pragma omp parallel num_threads(threads_)
+  {
+    const int thread = omp_get_thread_num();
+    const int team = omp_get_num_threads();
+#pragma omp single
+    sync.emplace(team);
+    const std::int64_t own_first = n * thread / team;
+    const std::int64_t own_last = n * (thread + 1) / team;
+    kernels::ContactBatch batch;
+    {
+      const kernels::GatherKernel kernel = gather_kernel();
+      kernels::StepTally opening;
+      for (std::int64_t i = own_first; i < own_last; ++i) kernels::kick_drift(kernel, i, opening);
+      shares[thread].tally = opening;
+    }
+    sync->arrive_and_wait();
+    kernels::StepTally total = combine(shares, team);
+    std::int64_t large_overlaps = 0;
+    for (std::int64_t s = 0; s < steps; ++s) {
+      if (total.max_displacement_sq > half_skin * half_skin) {
+        if (thread == 0) {
+          try {
+            rebuild();
+          } catch (...) {
+            rebuild_error = std::current_exception();
+          }
+        }
+        sync->arrive_and_wait();
+        if (rebuild_error) break;
+      }
+      kernels::StepTally tally;
+      const kernels::PairKernel pairs = pair_kernel();
+      const auto [row_first, row_last] = row_share(list_.row_start, thread, team);
+      if constexpr (kRolling) {
+        for (std::int64_t i = row_first; i < row_last; ++i) {
+          kernels::pair_row_rolling(pairs, i, row_sums_, tally);
+        }
+      } else {
+        kernels::pair_rows(pairs, row_first, row_last, row_sums_, batch, tally);
+      }
+      sync->arrive_and_wait();
+      const kernels::GatherKernel gather = gather_kernel();
+      const bool open_next_step = s + 1 < steps;
+      for (std::int64_t i = own_first; i < own_last; ++i) {
+        kernels::gather_particle<kRolling>(gather, i, open_next_step, tally);
+      }
+      shares[thread].tally = tally;
+      sync->arrive_and_wait();
+      total = combine(shares, team);  // every thread the same, so all take the same branches
+      large_overlaps += total.large_overlaps;
+      if (thread == 0) {
+        done = s + 1;
+        last = total;
+        warnings = large_overlaps;
+      }
+      if (unstable(total)) break;
     }
   }
+  if (rebuild_error) std::rethrow_exception(rebuild_error);
+  state_.step += done;
+  state_.large_overlap_warnings += warnings;
+  max_overlap_ = last.max_overlap;
+  if (unstable(last)) throw_unstable(last);
 }
 
-template <bool kRolling>
-void Simulation::step() {
-  Particles& p = state_.particles;
-  const auto n = static_cast<std::int64_t>(p.size());
-  const double dt = state_.dt;
-  const double half_dt = 0.5 * dt;
-  const double half_skin = 0.5 * state_.scene.neighbor.skin;
-  Eigen::Vector3d* const x = p.position.data();
-  Eigen::Vector3d* const v = p.velocity.data();
-  Eigen::Vector3d* const w = p.angular_velocity.data();
-  const Eigen::Vector3d* const f = p.force.data();
-  const Eigen::Vector3d* const t = p.torque.data();
-  const Eigen::Vector3d* const reference = state_.list_reference_position.data();
-  const double* const inverse_mass = inverse_mass_.data();
-  const double* const inverse_inertia = inverse_inertia_.data();
-
-  double max_displacement_sq = 0.0;
-#pragma omp parallel for num_threads(threads_) schedule(static) \
-    reduction(max : max_displacement_sq)
-  for (std::int64_t i = 0; i < n; ++i) {
-    v[i] += (half_dt * inverse_mass[i]) * f[i];
-    w[i] += (half_dt * inverse_inertia[i]) * t[i];
-    x[i] += dt * v[i];
-    max_displacement_sq = std::max(max_displacement_sq, (x[i] - reference[i]).squaredNorm());
-  }
-  if (max_displacement_sq > half_skin * half_skin) rebuild();
-
-  StepDiagnostics diagnostics;
-  compute_pair_forces<kRolling>(diagnostics);
-  gather_and_kick<kRolling>(diagnostics);
-  ++state_.step;
-  check(diagnostics);
+bool Simulation::unstable(const kernels::StepTally& tally) const {
+  return tally.non_finite || tally.max_overlap > limits_.max_overlap_fraction ||
+         tally.max_kinetic_energy > limits_.max_kinetic_energy;
 }
 
-template <bool kRolling>
-void Simulation::compute_pair_forces(StepDiagnostics& diagnostics) {
-  const Particles& p = state_.particles;
-  const auto n = static_cast<std::int64_t>(p.size());
-  const kernels::PairKernel kernel{p.position.data(),  p.velocity.data(), p.angular_velocity.data(),
-                          p.radius.data(),    p.mass.data(),     list_.row_start.data(),
-                          list_.partner.data(), list_.image.data(), list_.incoming_index.data(),
-                          spring_.data(),
-                          slot_.data(),       rolling_.data(),   touching_.data(),
-                          &law_,              &shifts_,          state_.dt,
-                          limits_.warn_overlap_fraction};
-  kernels::PerParticleSums& row_sums = row_sums_;
-  double max_overlap = 0.0;
-  std::int64_t large_overlaps = 0;
-#pragma omp parallel for num_threads(threads_) schedule(dynamic, 128) \
-    reduction(max : max_overlap) reduction(+ : large_overlaps)
-  for (std::int64_t i = 0; i < n; ++i) {
-    kernels::pair_row<kRolling>(kernel, i, row_sums, max_overlap, large_overlaps);
-  }
-  diagnostics.max_overlap = max_overlap;
-  diagnostics.large_overlaps = large_overlaps;
-}
-
-template <bool kRolling>
-void Simulation::gather_and_kick(StepDiagnostics& diagnostics) {
-  Particles& p = state_.particles;
-  const auto n = static_cast<std::int64_t>(p.size());
-  const kernels::GatherKernel kernel{p.position.data(),
-                            p.velocity.data(),
-                            p.angular_velocity.data(),
-                            p.force.data(),
-                            p.torque.data(),
-                            p.radius.data(),
-                            p.mass.data(),
-                            inverse_mass_.data(),
-                            inverse_inertia_.data(),
-                            &row_sums_,
-                            list_.incoming_start.data(),
-                            slot_.data(),
-                            rolling_.data(),
-                            list_.base_start.data(),
-                            list_.base_partner.data(),
-                            list_.base_image.data(),
-                            state_.base_position.data(),
-                            base_spring_.data(),
-                            base_force_.data(),
-                            base_touching_.data(),
-                            &law_,
-                            &shifts_,
-                            gravity_,
-                            state_.base_radius,
-                            state_.dt,
-                            limits_.warn_overlap_fraction};
-  double max_overlap = diagnostics.max_overlap;
-  double max_kinetic_energy = 0.0;
-  std::int64_t large_overlaps = diagnostics.large_overlaps;
-  int non_finite = 0;
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : max_overlap) \
-    reduction(max : max_kinetic_energy) reduction(+ : large_overlaps) reduction(| : non_finite)
-  for (std::int64_t i = 0; i < n; ++i) {
-    kernels::gather_particle<kRolling>(kernel, i, max_overlap, max_kinetic_energy, large_overlaps,
-                              non_finite);
-  }
-  diagnostics.max_overlap = max_overlap;
-  diagnostics.max_kinetic_energy = max_kinetic_energy;
-  diagnostics.large_overlaps = large_overlaps;
-  diagnostics.non_finite = non_finite != 0;
-  max_overlap_ = max_overlap;
-}
-
-void Simulation::check(const StepDiagnostics& diagnostics) {
-  state_.large_overlap_warnings += diagnostics.large_overlaps;
+void Simulation::throw_unstable(const kernels::StepTally& diagnostics) const {
   const bool overlap = diagnostics.max_overlap > limits_.max_overlap_fraction;
-  const bool energy = diagnostics.max_kinetic_energy > limits_.max_kinetic_energy;
-  if (!diagnostics.non_finite && !overlap && !energy) return;
-
   const double t_c = characteristic_contact_time(state_.scene.contact);
   std::string what;
   if (diagnostics.non_finite) {
@@ -327,9 +392,9 @@ void Simulation::check(const StepDiagnostics& diagnostics) {
            " m g d (limit " + format(limits_.max_kinetic_energy) + ")";
   }
   throw UnstableError("unstable integration at t = " + format(state_.time()) + " (step " +
-                      std::to_string(state_.step) + "): " + what + ". Likely cause: dt = " +
-                      format(state_.dt) + " is too large for E = " +
-                      format(state_.scene.contact.young_modulus) +
+                      std::to_string(state_.step) + "): " + what +
+                      ". Likely cause: dt = " + format(state_.dt) +
+                      " is too large for E = " + format(state_.scene.contact.young_modulus) +
                       ": the Hertz contact time at sqrt(g d) is t_c = " + format(t_c) +
                       ", so dt = t_c / " + format(t_c / state_.dt) +
                       "; reduce scene.time_step.dt_fraction (default 0.02, dt = t_c / 50) or "

@@ -12,6 +12,13 @@
 // thread and each particle's sum runs in a fixed order, so the trajectory is independent of the
 // thread count. A rebuild wraps positions into the box, reorders particles along a Morton curve
 // and carries the tangential springs over by particle id.
+//
+// advance() runs all its steps in one parallel region: per step two barriers (after the pair
+// pass and after the gather, which also does the next step's kick and drift with the same
+// operations, so that chunking advance() changes no bit). The barriers are std::barrier's,
+// which sleep in the kernel after a short spin: a thread whose partner is descheduled on a
+// loaded host does not burn its CPU waiting (OpenMP's own barriers spin for up to
+// GOMP_SPINCOUNT iterations unless OMP_WAIT_POLICY=passive).
 #pragma once
 
 #include <Eigen/Core>
@@ -55,25 +62,17 @@ class Simulation {
   std::size_t touching_pairs() const;
 
  private:
-  struct StepDiagnostics {
-    double max_overlap = 0.0;
-    double max_kinetic_energy = 0.0;
-    std::int64_t large_overlaps = 0;
-    bool non_finite = false;
-  };
-
   void rebuild();
   void build_list();
   void reorder();
   std::vector<Contact> export_contacts() const;
   void import_contacts(const std::vector<Contact>& contacts);
   template <bool kRolling>
-  void step();
-  template <bool kRolling>
-  void compute_pair_forces(StepDiagnostics& diagnostics);
-  template <bool kRolling>
-  void gather_and_kick(StepDiagnostics& diagnostics);
-  void check(const StepDiagnostics& diagnostics);
+  void run(std::int64_t steps);
+  kernels::PairKernel pair_kernel();
+  kernels::GatherKernel gather_kernel();
+  bool unstable(const kernels::StepTally& tally) const;
+  [[noreturn]] void throw_unstable(const kernels::StepTally& tally) const;
 
   State state_;
   int threads_;
@@ -87,7 +86,7 @@ class Simulation {
   std::vector<double> inverse_inertia_;
   NeighborList list_;
   std::vector<Eigen::Vector3d> spring_;   // per pair slot
-  std::vector<kernels::SlotForce> slot_;           // per pair slot; zero while not touching
+  std::vector<kernels::SlotForce> slot_;  // per pair slot; zero while not touching
   std::vector<Eigen::Vector3d> rolling_;  // per pair slot, rolling torque on i (kRolling only)
   std::vector<std::uint8_t> touching_;    // per pair slot
   kernels::PerParticleSums row_sums_;

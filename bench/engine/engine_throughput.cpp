@@ -5,8 +5,8 @@
 #include <CLI/CLI.hpp>
 
 #include <chrono>
-#include <ctime>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -14,22 +14,10 @@
 
 #include "dem/drivers/flow.h"
 #include "dem/drivers/settle.h"
+#include "dem/presets.h"
 #include "dem/serialization.h"
 
 namespace {
-
-using chuteflow::dem::SceneConfig;
-
-SceneConfig paper_scene(double box, long particles) {
-  return SceneConfig::from_json({{"box_x", box},
-                                 {"box_z", box},
-                                 {"particle_count", particles},
-                                 {"contact",
-                                  {{"young_modulus_pa", 1.0e7},
-                                   {"poisson_ratio", 0.3},
-                                   {"restitution", 0.5},
-                                   {"friction", 0.5}}}});
-}
 
 /// Aggregate CPU jiffies from /proc/stat: the steal column and the total.
 struct CpuTimes {
@@ -87,7 +75,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   try {
-    const SceneConfig scene = paper_scene(box, particles);
+    const chuteflow::dem::SceneConfig scene = chuteflow::dem::paper_scene(box, particles);
     chuteflow::dem::State bed;
     std::ifstream in(state_path, std::ios::binary);
     if (!state_path.empty() && in) {
@@ -100,11 +88,12 @@ int main(int argc, char** argv) {
       auto settled = chuteflow::dem::settle(scene, options);
       const double seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      std::printf("settled: t = %.1f (%ld steps) in %.1f s, %.3g particle-steps/s, "
-                  "layer height %.2f, bulk phi %.4f\n",
-                  settled.settle_time, static_cast<long>(settled.steps), seconds,
-                  static_cast<double>(settled.steps) * particles / seconds, settled.layer_height,
-                  settled.bulk_solids_fraction);
+      std::printf(
+          "settled: t = %.1f (%ld steps) in %.1f s, %.3g particle-steps/s, "
+          "layer height %.2f, bulk phi %.4f\n",
+          settled.settle_time, static_cast<long>(settled.steps), seconds,
+          static_cast<double>(settled.steps) * particles / seconds, settled.layer_height,
+          settled.bulk_solids_fraction);
       bed = std::move(settled.state);
       if (!state_path.empty()) {
         const auto bytes = chuteflow::dem::serialize(bed);
@@ -127,16 +116,17 @@ int main(int argc, char** argv) {
     const double cpu_seconds = process_cpu_seconds() - cpu_start;
     const CpuTimes cpu_after = read_cpu_times();
     const double particle_steps = static_cast<double>(final_state.step) * particles;
-    std::printf("flow: %ld steps of %ld particles, dt = %.4g, threads %d: wall %.3f s, "
-                "%.3f M particle-steps/s (wall); process CPU %.3f s, %.3f M particle-steps/s "
-                "per CPU-second; host steal %.1f %%; %ld rebuilds, %zu contacts, peak RSS %ld "
-                "kB\n",
-                static_cast<long>(final_state.step), particles, bed.dt, threads, seconds,
-                particle_steps / seconds / 1e6, cpu_seconds, particle_steps / cpu_seconds / 1e6,
-                100.0 * (cpu_after.steal - cpu_before.steal) /
-                    std::max(1.0, cpu_after.total - cpu_before.total),
-                static_cast<long>(final_state.neighbor_rebuilds), final_state.contacts.size(),
-                peak_rss_kb());
+    std::printf(
+        "flow: %ld steps of %ld particles, dt = %.4g, threads %d: wall %.3f s, "
+        "%.3f M particle-steps/s (wall); process CPU %.3f s, %.3f M particle-steps/s "
+        "per CPU-second; host steal %.1f %%; %ld rebuilds, %zu contacts, peak RSS %ld "
+        "kB\n",
+        static_cast<long>(final_state.step), particles, bed.dt, threads, seconds,
+        particle_steps / seconds / 1e6, cpu_seconds, particle_steps / cpu_seconds / 1e6,
+        100.0 * (cpu_after.steal - cpu_before.steal) /
+            std::max(1.0, cpu_after.total - cpu_before.total),
+        static_cast<long>(final_state.neighbor_rebuilds), final_state.contacts.size(),
+        peak_rss_kb());
   } catch (const std::exception& error) {
     std::cerr << "engine_throughput: " << error.what() << "\n";
     return 1;

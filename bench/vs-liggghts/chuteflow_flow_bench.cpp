@@ -1,20 +1,21 @@
 // chuteflow's half of bench/vs-liggghts: the paper's chute scene, settled once, then a timed
 // number of flow steps, so that run.sh can set its speed beside LIGGGHTS 3.8 and LAMMPS.
 //
-//   chuteflow_flow_bench settle --particles 8000 --box 20 --state bed.state --liggghts-data bed.data
+//   chuteflow_flow_bench settle --particles 8000 --box 20 --state bed.state --liggghts-data
+//   bed.data
 //     settles the bed (chuteflow's settle driver), keeps the State and writes the same bed as a
 //     LIGGGHTS/LAMMPS data file (SI; atom_style granular/sphere) for the reference codes.
 //   chuteflow_flow_bench flow --state bed.state --theta 26 --steps 9360 --threads 1
 //     tilts the bed and times Simulation::advance(steps), the step loop alone, as LIGGGHTS'
 //     "Loop time" does; with --dump-every K it writes LIGGGHTS-format snapshots instead (for
 //     validate.sh; the loop time then includes the writing).
-// The scene is that of bench/reference (E = 1e7 Pa, nu = 0.3, e_n = 0.5 with the LIGGGHTS
-// damping law, mu = 0.5, dt = tau/3120, skin 0.5 d, square base of 2 d spheres).
+// The scene is that of bench/reference, dem::liggghts_comparison_scene (E = 1e7 Pa, nu = 0.3,
+// e_n = 0.5 with the LIGGGHTS damping law, mu = 0.5, dt = tau/3120, skin 0.5 d, square base of
+// 2 d spheres).
 // Output lines are `key: value`; run.sh reads loop_seconds.
 #include <sys/resource.h>
 
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -31,6 +32,7 @@
 
 #include "dem/drivers/settle.h"
 #include "dem/errors.h"
+#include "dem/presets.h"
 #include "dem/scene.h"
 #include "dem/serialization.h"
 #include "dem/simulation.h"
@@ -41,27 +43,7 @@ namespace {
 
 using chuteflow::dem::State;
 
-constexpr double kStepsPerTau = 3120.0;  // dt = tau / 3120, about t_c / 50
 constexpr double kBaseDensityFactor = 1.0e6;  // base spheres of (near) infinite mass, m* = m_i
-
-chuteflow::dem::SceneConfig paper_scene(std::int64_t particles, double box, std::uint64_t seed) {
-  const nlohmann::json scene = {
-      {"box_x", box},
-      {"box_z", box},
-      {"particle_count", particles},
-      {"polydispersity", 0.05},
-      {"seed", seed},
-      {"base", {{"diameter", 2.0}, {"layout", "square"}}},
-      {"contact",
-       {{"young_modulus_pa", 1.0e7},
-        {"poisson_ratio", 0.3},
-        {"restitution", 0.5},
-        {"friction", 0.5},
-        {"damping", "liggghts"}}},
-      {"time_step", {{"dt", 1.0 / kStepsPerTau}}},
-      {"neighbor", {{"skin", 0.5}}}};
-  return chuteflow::dem::SceneConfig::from_json(scene);
-}
 
 long peak_rss_kb() {
   rusage usage{};
@@ -69,12 +51,15 @@ long peak_rss_kb() {
   return usage.ru_maxrss;
 }
 
-double wrap(double x, double period) { return x - period * std::floor(x / period); }
+double wrap(double x, double period) {
+  return x - period * std::floor(x / period);
+}
 
 void write_state(const State& state, const std::string& path) {
   const std::vector<std::byte> bytes = chuteflow::dem::serialize(state);
   std::ofstream out(path, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
   if (!out) throw std::runtime_error("cannot write " + path);
 }
 
@@ -141,8 +126,9 @@ void append_dump(const State& state, std::int64_t flow_step, std::ofstream& out)
   const chuteflow::dem::Particles& p = state.particles;
   double top = 0.0;
   for (const Eigen::Vector3d& x : p.position) top = std::fmax(top, x.y());
-  out << "ITEM: TIMESTEP\n" << flow_step << "\nITEM: NUMBER OF ATOMS\n" << p.size()
-      << "\nITEM: BOX BOUNDS pp fm pp\n0 " << state.scene.box_x * d << '\n'
+  out << "ITEM: TIMESTEP\n"
+      << flow_step << "\nITEM: NUMBER OF ATOMS\n"
+      << p.size() << "\nITEM: BOX BOUNDS pp fm pp\n0 " << state.scene.box_x * d << '\n'
       << -(state.base_radius + 0.5) * d << ' ' << (top + 1.0) * d << "\n0 " << state.scene.box_z * d
       << "\nITEM: ATOMS id diameter mass x y z vx vy vz omegax omegay omegaz\n";
   for (std::size_t k = 0; k < p.size(); ++k) {
@@ -168,8 +154,8 @@ void run_settle(const SettleArgs& args) {
   chuteflow::dem::SettleOptions options;
   options.threads = args.threads;
   const auto start = std::chrono::steady_clock::now();
-  const chuteflow::dem::SettleResult result =
-      chuteflow::dem::settle(paper_scene(args.particles, args.box, args.seed), options);
+  const chuteflow::dem::SettleResult result = chuteflow::dem::settle(
+      chuteflow::dem::liggghts_comparison_scene(args.box, args.particles, args.seed), options);
   const std::chrono::duration<double> wall = std::chrono::steady_clock::now() - start;
   write_state(result.state, args.state_path);
   if (!args.data_path.empty()) write_liggghts_data(result.state, args.data_path);
@@ -232,19 +218,23 @@ int main(int argc, char** argv) {
 
   SettleArgs settle_args;
   CLI::App* settle = app.add_subcommand("settle", "settle the bed, keep it as State and data file");
-  settle->add_option("--particles", settle_args.particles, "flowing particles")->capture_default_str();
+  settle->add_option("--particles", settle_args.particles, "flowing particles")
+      ->capture_default_str();
   settle->add_option("--box", settle_args.box, "base side L_x = L_z, in d")->capture_default_str();
   settle->add_option("--seed", settle_args.seed)->capture_default_str();
   settle->add_option("--threads", settle_args.threads)->capture_default_str();
   settle->add_option("--state", settle_args.state_path, "serialized State to write")->required();
-  settle->add_option("--liggghts-data", settle_args.data_path, "LIGGGHTS/LAMMPS data file to write");
+  settle->add_option("--liggghts-data", settle_args.data_path,
+                     "LIGGGHTS/LAMMPS data file to write");
 
   FlowArgs flow_args;
   CLI::App* flow = app.add_subcommand("flow", "tilt the settled bed and time the flow steps");
   flow->add_option("--state", flow_args.state_path, "serialized settled State")->required();
   flow->add_option("--theta", flow_args.theta_deg, "inclination, degrees")->capture_default_str();
   flow->add_option("--steps", flow_args.steps)->capture_default_str()->check(CLI::PositiveNumber);
-  flow->add_option("--threads", flow_args.threads)->capture_default_str()->check(CLI::PositiveNumber);
+  flow->add_option("--threads", flow_args.threads)
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   flow->add_option("--dump-every", flow_args.dump_every, "steps between snapshots (0: none)")
       ->check(CLI::NonNegativeNumber);
   flow->add_option("--dump", flow_args.dump_path, "snapshot file (LIGGGHTS dump format)");

@@ -4,6 +4,7 @@
 #include "dem/errors.h"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -46,6 +47,7 @@ HertzMindlin::HertzMindlin(const Params& params) : params_(params) {
       linear_spring_damping * std::sqrt(tangential_over_normal_stiffness_);
   clamp_normal_force_ = params_.damping == DampingModel::kCalibrated;
   cap_spring_only_ = params_.damping == DampingModel::kLiggghts;
+  normal_force_floor_ = clamp_normal_force_ ? 0.0 : -std::numeric_limits<double>::infinity();
   normal_damping_ = clamp_normal_force_
                         ? hertz_damping_coefficient(params_.restitution, ContactEnd::kForceZero)
                         : linear_spring_damping;
@@ -55,8 +57,7 @@ double HertzMindlin::contact_time(const Pair& pair, double impact_speed) const {
   // t_c = 2 (L / v0) x_max I with the scaled peak x_max = (5/4)^{2/5} and
   // I = int_0^1 du / sqrt(1 - u^{5/2}) = (2/5) Gamma(2/5) Gamma(1/2) / Gamma(9/10);
   // L / v0 = (m* / ((4/3) E* sqrt(R*)))^{2/5} v0^{-1/5}. The prefactor is 2.8683.
-  const double integral =
-      0.4 * std::tgamma(0.4) * std::sqrt(std::numbers::pi) / std::tgamma(0.9);
+  const double integral = 0.4 * std::tgamma(0.4) * std::sqrt(std::numbers::pi) / std::tgamma(0.9);
   const double hertz_constant = (4.0 / 3.0) * e_star_ * std::sqrt(pair.r_eff);
   const double time_scale =
       std::pow(pair.m_eff / hertz_constant, 0.4) * std::pow(impact_speed, -0.2);

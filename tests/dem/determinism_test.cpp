@@ -18,7 +18,7 @@ using testing::bitwise_equal;
 /// with random velocities of order 0.5 so that they collide at once and pile up under gravity;
 /// a small skin makes the list rebuild often.
 State stirred_bed(double rolling_friction) {
-  SceneConfig scene = testing::small_scene(8.0, 400);
+  SceneConfig scene = paper_scene(8.0, 400);
   scene.neighbor.skin = 0.15;
   scene.insertion.spacing = 1.0;
   scene.contact.rolling_friction = rolling_friction;

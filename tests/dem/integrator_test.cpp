@@ -15,7 +15,6 @@ namespace chuteflow::dem {
 namespace {
 
 using testing::make_state;
-using testing::small_scene;
 using testing::Sphere;
 
 double minimum_image(double delta, double length) {
@@ -39,10 +38,10 @@ double total_energy(const State& state) {
   for (const Contact& c : state.contacts) {
     const std::size_t i = slot[static_cast<std::size_t>(c.id)];
     const bool base = c.partner < 0;
-    const Eigen::Vector3d x_j =
-        base ? state.base_position[static_cast<std::size_t>(-1 - c.partner)]
-             : p.position[slot[static_cast<std::size_t>(c.partner)]];
-    const double r_j = base ? state.base_radius : p.radius[slot[static_cast<std::size_t>(c.partner)]];
+    const Eigen::Vector3d x_j = base ? state.base_position[static_cast<std::size_t>(-1 - c.partner)]
+                                     : p.position[slot[static_cast<std::size_t>(c.partner)]];
+    const double r_j =
+        base ? state.base_radius : p.radius[slot[static_cast<std::size_t>(c.partner)]];
     Eigen::Vector3d branch = p.position[i] - x_j;
     branch.x() = minimum_image(branch.x(), state.scene.box_x);
     branch.z() = minimum_image(branch.z(), state.scene.box_z);
@@ -71,7 +70,7 @@ std::vector<Sphere> random_cloud(std::uint64_t seed, int n, double box, double y
 }
 
 TEST(Integrator, ConservesEnergyWithoutDissipation) {
-  SceneConfig scene = small_scene(6.0, 1);
+  SceneConfig scene = paper_scene(6.0, 1);
   scene.contact.restitution = 1.0;
   scene.contact.friction = 0.0;
   State start = make_state(scene, random_cloud(3, 60, 6.0, 2.0), true);
@@ -95,7 +94,7 @@ TEST(Integrator, ConservesEnergyWithoutDissipation) {
 
 TEST(Integrator, ConservesMomentumWithoutBase) {
   // No base: only pair forces, which cancel pair by pair, and gravity, which adds M g t.
-  SceneConfig scene = small_scene(6.0, 1);
+  SceneConfig scene = paper_scene(6.0, 1);
   State start = make_state(scene, random_cloud(5, 100, 6.0, 1.0), false, 0.3);
   Simulation simulation(std::move(start), 2, InstabilityLimits{});
   const auto momentum = [](const Particles& p) {
@@ -134,7 +133,7 @@ TEST(Integrator, PairAcrossPeriodicBoundariesActsAsInTheInterior) {
   // rebuilt, positions wrapped and particles reordered several times while the spheres touch.
   // The tangential spring must carry over every time for the two runs to agree.
   const auto run = [](const Eigen::Vector3d& centre, double skin) {
-    SceneConfig scene = small_scene(12.0, 2);
+    SceneConfig scene = paper_scene(12.0, 2);
     scene.neighbor.skin = skin;
     Simulation simulation(make_state(scene, oblique_pair(centre), false), 1, InstabilityLimits{});
     simulation.advance(600);  // through the whole contact (~ 60 steps) and past it
@@ -153,15 +152,16 @@ TEST(Integrator, PairAcrossPeriodicBoundariesActsAsInTheInterior) {
     // Coordinates near 0 and 12 carry other round-off than those near 6 (ulps ~1e-15), so the
     // runs agree to round-off amplified through one contact, not bitwise: 1e-10.
     EXPECT_LT((interior.particles().velocity[a] - corner.particles().velocity[b]).norm(), 1e-10);
-    EXPECT_LT((interior.particles().angular_velocity[a] -
-               corner.particles().angular_velocity[b]).norm(), 1e-10);
+    EXPECT_LT(
+        (interior.particles().angular_velocity[a] - corner.particles().angular_velocity[b]).norm(),
+        1e-10);
   }
   // The collision happened and friction acted: sphere 1 started without spin.
   EXPECT_GT(interior.particles().angular_velocity[by_id(interior, 1)].norm(), 0.1);
 }
 
 TEST(Integrator, TooLargeTimeStepRaisesUnstableErrorNamingDt) {
-  SceneConfig scene = small_scene(6.0, 40);
+  SceneConfig scene = paper_scene(6.0, 40);
   scene.time_step.dt_fraction = 1.0;  // dt = t_c: the contacts cannot be resolved
   SettleOptions options;
   try {

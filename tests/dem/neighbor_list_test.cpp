@@ -89,7 +89,7 @@ class NeighborListTest : public ::testing::TestWithParam<Case> {};
 TEST_P(NeighborListTest, EqualsBruteForce) {
   const Case param = GetParam();
   const PeriodicBox box{param.box_x, param.box_z};
-  SceneConfig scene = testing::small_scene(param.box_x, 1);
+  SceneConfig scene = paper_scene(param.box_x, 1);
   scene.box_z = param.box_z;
   const std::vector<Eigen::Vector3d> base = make_base(scene);
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {

@@ -7,23 +7,12 @@
 #include <vector>
 
 #include "dem/base.h"
+#include "dem/presets.h"
 #include "dem/scene.h"
 #include "dem/state.h"
 #include "dem/time_step.h"
 
 namespace chuteflow::dem::testing {
-
-/// The paper's material (E = 1e7 Pa, nu = 0.3, e_n = 0.5, mu = 0.5) on a small periodic box.
-inline SceneConfig small_scene(double box, std::int64_t particles) {
-  return SceneConfig::from_json({{"box_x", box},
-                                 {"box_z", box},
-                                 {"particle_count", particles},
-                                 {"contact",
-                                  {{"young_modulus_pa", 1.0e7},
-                                   {"poisson_ratio", 0.3},
-                                   {"restitution", 0.5},
-                                   {"friction", 0.5}}}});
-}
 
 struct Sphere {
   Eigen::Vector3d position;

@@ -15,7 +15,7 @@ using ::testing::HasSubstr;
 using testing::bitwise_equal;
 
 State state_with_contacts() {
-  SceneConfig scene = testing::small_scene(6.0, 150);
+  SceneConfig scene = paper_scene(6.0, 150);
   Simulation simulation(insert_particles(scene), 1, InstabilityLimits{});
   simulation.advance(4000);  // the bottom layers reach the base
   return simulation.state();

@@ -8,7 +8,7 @@ namespace chuteflow::dem {
 namespace {
 
 TEST(SettlePaperScene, BedMatchesTheReferenceBed) {
-  const SceneConfig scene = testing::small_scene(20.0, 8000);
+  const SceneConfig scene = paper_scene(20.0, 8000);
   SettleOptions options;  // one thread: two spin-waiting threads crawl on a busy host
   const SettleResult result = settle(scene, options);
   // The reference LIGGGHTS bed: ~19.2 d thick, bulk phi 0.59-0.61; the spec's band is

@@ -8,7 +8,7 @@ namespace chuteflow::dem {
 namespace {
 
 TEST(Insertion, PlacesPolydisperseSpheresWithoutOverlapAboveTheBase) {
-  const SceneConfig scene = testing::small_scene(10.0, 2000);
+  const SceneConfig scene = paper_scene(10.0, 2000);
   const State state = insert_particles(scene);
   const Particles& p = state.particles;
   ASSERT_EQ(p.size(), 2000u);
@@ -38,7 +38,7 @@ TEST(Insertion, PlacesPolydisperseSpheresWithoutOverlapAboveTheBase) {
 
 TEST(Settle, SmallBedReachesRandomPackingFraction) {
   // 2000 particles on a 10 d x 10 d base: the default suite's version of the paper's bed.
-  const SceneConfig scene = testing::small_scene(10.0, 2000);
+  const SceneConfig scene = paper_scene(10.0, 2000);
   SettleOptions options;  // one thread: two spin-waiting threads crawl on a busy host
   const SettleResult result = settle(scene, options);
   // A poured bed of frictional (mu = 0.5) spheres packs loosely: random loose packing lies at
