@@ -104,7 +104,7 @@ TEST(LiggghtsLaw, SpringIsProjectedOntoTheNewPlaneNotTurned) {
 /// radius 50 (a nearly flat support), under vertical gravity; returns (v_x, r w_z) at `time`.
 std::pair<double, double> slide(DampingModel model, double time) {
   using testing::Sphere;
-  SceneConfig scene = testing::small_scene(120.0, 1);
+  SceneConfig scene = paper_scene(120.0, 1);
   scene.contact.damping = model;
   scene.base.diameter = 100.0;
   Sphere sphere;
