@@ -3,6 +3,7 @@
 add_library(chuteflow_pipeline STATIC
   catalog_stack.cpp
   executor.cpp
+  interrupt.cpp
   json_fields.cpp
   local_executor.cpp
   plan.cpp

@@ -19,11 +19,16 @@ std::string file_stem(const StageRequest& request) {
 
 std::string_view tag(ResolutionState state) {
   switch (state) {
-    case ResolutionState::kUpToDate: return "[up to date]";
-    case ResolutionState::kRecorded: return "[recorded]  ";
-    case ResolutionState::kToRun: return "[run]       ";
-    case ResolutionState::kWaiting: return "[run after] ";
-    case ResolutionState::kBlocked: return "[blocked]   ";
+    case ResolutionState::kUpToDate:
+      return "[up to date]";
+    case ResolutionState::kRecorded:
+      return "[recorded]  ";
+    case ResolutionState::kToRun:
+      return "[run]       ";
+    case ResolutionState::kWaiting:
+      return "[run after] ";
+    case ResolutionState::kBlocked:
+      return "[blocked]   ";
   }
   return "[?]";
 }
@@ -51,13 +56,16 @@ void write_request(const InvocationSettings& settings, const StageRequest& reque
   const std::filesystem::path file = request_file(settings, request);
   std::filesystem::create_directories(file.parent_path());
   std::filesystem::create_directories(log_file(settings, request).parent_path());
-  if (settings.shards) std::filesystem::create_directories(shard_file(settings, request).parent_path());
+  if (settings.shards)
+    std::filesystem::create_directories(shard_file(settings, request).parent_path());
   std::ofstream stream(file);
   stream << request.to_json().dump(2) << "\n";
   if (!stream) throw InputError(file.string() + ": cannot write the request file");
 }
 
-int threads_per_job(int cores, int jobs) { return std::max(1, cores / std::max(1, jobs)); }
+int threads_per_job(int cores, int jobs) {
+  return std::max(1, cores / std::max(1, jobs));
+}
 
 Invocation make_invocation(const InvocationSettings& settings, const StageRequest& request,
                            const std::vector<const StageRequest*>& upstream) {
@@ -70,10 +78,10 @@ Invocation make_invocation(const InvocationSettings& settings, const StageReques
   } else {
     invocation.argv = {(settings.bin_dir / stage_name(request.stage)).string()};
   }
-  invocation.argv.insert(invocation.argv.end(),
-                         {"--request", request_file(settings, request).string(), "--catalog",
-                          settings.catalog.string(), "--threads",
-                          std::to_string(settings.threads)});
+  invocation.argv.insert(
+      invocation.argv.end(),
+      {"--request", request_file(settings, request).string(), "--catalog",
+       settings.catalog.string(), "--threads", std::to_string(settings.threads)});
   if (settings.shards) {
     invocation.argv.insert(invocation.argv.end(),
                            {"--shard", shard_file(settings, request).string()});
@@ -107,7 +115,8 @@ void print_plan(std::ostream& out, const Plan& plan, const std::vector<Resolutio
   if (to_run == 0) {
     out << "everything is up to date (" << plan.nodes.size() << " stages); nothing to do\n";
   } else if (simulations == 0) {
-    out << to_run << " stage(s) to run; no simulation runs: fit, predict and report read the "
+    out << to_run
+        << " stage(s) to run; no simulation runs: fit, predict and report read the "
            "catalog only\n";
   } else {
     out << to_run << " stage(s) to run, " << simulations << " of them simulations\n";
@@ -127,7 +136,8 @@ bool waits_for_merge(const InvocationSettings& settings, StageKind stage) {
 
 RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions,
                     Executor& executor, const InvocationSettings& settings, bool dry_run,
-                    std::ostream& out, const JobFinished& on_success) {
+                    std::ostream& out, const JobFinished& on_success,
+                    const Interruption& interruption) {
   RunSummary summary;
   std::map<std::size_t, std::string> job_of_node;
   std::map<std::string, std::size_t> node_of_job;
@@ -177,10 +187,17 @@ RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions
   for (std::size_t i = 0; i < plan.nodes.size(); ++i) {
     summary.nodes.push_back({i, resolutions[i], false, JobState::kPending, ""});
     switch (resolutions[i].state) {
-      case ResolutionState::kUpToDate: ++summary.up_to_date; break;
-      case ResolutionState::kRecorded: ++summary.recorded; break;
-      case ResolutionState::kBlocked: ++summary.blocked; break;
-      default: break;
+      case ResolutionState::kUpToDate:
+        ++summary.up_to_date;
+        break;
+      case ResolutionState::kRecorded:
+        ++summary.recorded;
+        break;
+      case ResolutionState::kBlocked:
+        ++summary.blocked;
+        break;
+      default:
+        break;
     }
   }
   for (std::size_t i = 0; i < plan.nodes.size(); ++i) {
@@ -215,6 +232,13 @@ RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions
   };
 
   while (executor.busy() || !held.empty()) {
+    if (const int signal = interruption ? interruption() : 0) {
+      summary.interrupted_by = signal;
+      out << "interrupted by signal " << signal << ": stopping the running stage(s); run the "
+          << "workflow again to resume (flows from their last checkpoint)\n"
+          << std::flush;
+      break;
+    }
     if (!executor.busy()) {
       drop_failed_holds();
       if (held.empty()) break;

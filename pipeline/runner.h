@@ -44,7 +44,7 @@ int threads_per_job(int cores, int jobs);
 
 struct NodeOutcome {
   std::size_t node = 0;
-  Resolution before;       // at planning time
+  Resolution before;  // at planning time
   bool submitted = false;
   JobState job_state = JobState::kPending;
   std::string job_reason;
@@ -57,9 +57,10 @@ struct RunSummary {
   int blocked = 0;
   int submitted = 0;
   int succeeded = 0;
-  int failed = 0;       // failed, timed out or cancelled
-  int simulations = 0;  // submitted settle / flow nodes
-  bool ok() const { return failed == 0; }
+  int failed = 0;          // failed, timed out or cancelled
+  int simulations = 0;     // submitted settle / flow nodes
+  int interrupted_by = 0;  // the signal that stopped the run early, or 0
+  bool ok() const { return failed == 0 && interrupted_by == 0; }
 };
 
 /// Resolves every node (in plan order, so inputs before dependents).
@@ -72,10 +73,16 @@ void print_plan(std::ostream& out, const Plan& plan, const std::vector<Resolutio
 /// merges the job's shard here).
 using JobFinished = std::function<void(const PlanNode&, const JobUpdate&)>;
 
+/// The signal that asks the run to stop, or 0 (polled about once a second).
+using Interruption = std::function<int()>;
+
 /// Submits every node that is not up to date, recorded or blocked, waits for all of them, and
-/// prints each state change. With dry_run, prints the commands instead of submitting.
+/// prints each state change. With dry_run, prints the commands instead of submitting. When
+/// `interruption` reports a signal it returns at once with interrupted_by set; stopping the jobs
+/// still running is the executor's (its destructor's) business.
 RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions,
                     Executor& executor, const InvocationSettings& settings, bool dry_run,
-                    std::ostream& out, const JobFinished& on_success = {});
+                    std::ostream& out, const JobFinished& on_success = {},
+                    const Interruption& interruption = {});
 
 }  // namespace chuteflow::pipeline

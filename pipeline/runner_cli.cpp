@@ -1,6 +1,7 @@
 #include "pipeline/runner_cli.h"
 
 #include "pipeline/errors.h"
+#include "pipeline/interrupt.h"
 #include "pipeline/local_executor.h"
 #include "pipeline/runner.h"
 #include "pipeline/shard_merge.h"
@@ -22,9 +23,9 @@
 
 #include <fstream>
 #include <iomanip>
-#include <memory>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <thread>
 
 namespace chuteflow::pipeline {
@@ -91,8 +92,8 @@ int command_run(const RunFlags& flags, const char* argv0) {
   db::Catalog catalog = db::Catalog::open(flags.catalog);
   if (!flags.dry_run) {
     for (const db::Execution& stale : catalog.recover_stale()) {
-      std::cout << "recovered an interrupted " << stale.key.stage << " execution "
-                << stale.id.value << " (pid " << stale.pid << "); it resumes from its last "
+      std::cout << "recovered an interrupted " << stale.key.stage << " execution " << stale.id.value
+                << " (pid " << stale.pid << "); it resumes from its last "
                 << "checkpoint\n";
     }
   }
@@ -125,8 +126,9 @@ int command_run(const RunFlags& flags, const char* argv0) {
     executor = std::make_unique<LocalExecutor>(flags.jobs);
   }
   if (flags.dry_run) {
-    std::cout << "commands (" << (slurm ? "sbatch" : std::to_string(flags.jobs) + " job(s) at a time")
-              << ", " << settings.threads << " thread(s) each):\n";
+    std::cout << "commands ("
+              << (slurm ? "sbatch" : std::to_string(flags.jobs) + " job(s) at a time") << ", "
+              << settings.threads << " thread(s) each):\n";
     run_plan(plan, resolutions, *executor, settings, true, std::cout);
     const std::vector<std::string> submissions = executor->describe_submissions();
     if (!submissions.empty()) std::cout << "submissions (J<n>: the job id sbatch would print):\n";
@@ -148,7 +150,10 @@ int command_run(const RunFlags& flags, const char* argv0) {
                 << " execution(s) into " << flags.catalog << "\n";
     };
   }
-  const RunSummary summary = run_plan(plan, resolutions, *executor, settings, false, std::cout, merge);
+  const InterruptScope interrupt;
+  const RunSummary summary = run_plan(plan, resolutions, *executor, settings, false, std::cout,
+                                      merge, [&interrupt] { return interrupt.received(); });
+  if (summary.interrupted_by != 0) return 128 + summary.interrupted_by;
   if (summary.submitted == 0) return kExitOk;
 
   // What the catalog says now.
@@ -158,9 +163,10 @@ int command_run(const RunFlags& flags, const char* argv0) {
     const ResolutionState state = after.resolve(node.request).state;
     if (state == ResolutionState::kUpToDate || state == ResolutionState::kRecorded) ++up_to_date;
   }
-  std::cout << summary.succeeded << " stage(s) ran, " << summary.failed << " failed; "
-            << up_to_date << " of " << plan.nodes.size() << " stages have their result\n";
-  if (summary.simulations == 0) std::cout << "no simulation ran: fit/predict read the catalog only\n";
+  std::cout << summary.succeeded << " stage(s) ran, " << summary.failed << " failed; " << up_to_date
+            << " of " << plan.nodes.size() << " stages have their result\n";
+  if (summary.simulations == 0)
+    std::cout << "no simulation ran: fit/predict read the catalog only\n";
   return summary.ok() ? kExitOk : kExitFailure;
 }
 
@@ -175,19 +181,20 @@ int command_status(const RunFlags& flags) {
     std::cout << "no catalog at " << flags.catalog << ": nothing has run\n";
   }
   std::optional<db::Catalog> catalog;
-  if (std::filesystem::exists(flags.catalog)) catalog.emplace(db::Catalog::open(flags.catalog, options));
+  if (std::filesystem::exists(flags.catalog))
+    catalog.emplace(db::Catalog::open(flags.catalog, options));
   if (!catalog) return kExitOk;
   CatalogStack catalogs(*catalog);
   Resolver resolver = make_resolver(catalogs);
   // Jobs this workflow submitted to SLURM, by stage title (the latest submission wins).
   std::map<std::string, std::string> jobs;
-  std::ifstream journal(
-      job_journal(work_directory(flags.catalog, workflow.name) / "slurm"));
+  std::ifstream journal(job_journal(work_directory(flags.catalog, workflow.name) / "slurm"));
   for (std::string line; std::getline(journal, line);) {
     const std::size_t tab = line.find('\t');
     if (tab != std::string::npos) jobs[line.substr(tab + 1)] = line.substr(0, tab);
   }
-  std::cout << std::left << std::setw(10) << "stage" << std::setw(44) << "scene" << "state\n";
+  std::cout << std::left << std::setw(10) << "stage" << std::setw(44) << "scene"
+            << "state\n";
   for (const PlanNode& node : plan.nodes) {
     const Resolution& resolution = resolver.resolve(node.request);
     std::string state(to_string(resolution.state));

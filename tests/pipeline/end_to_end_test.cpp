@@ -1,6 +1,7 @@
 // The real stage executables on a tiny workflow and a real catalog file: the first run computes
 // every stage, the second is all up to date; a flow killed with SIGKILL after a checkpoint
-// resumes on the rerun and ends bit for bit equal to an uninterrupted run.
+// resumes on the rerun and ends bit for bit equal to an uninterrupted run; a runner stopped with
+// SIGTERM stops its stages before it exits.
 #include "db/catalog.h"
 
 #include <gmock/gmock.h>
@@ -11,11 +12,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 extern char** environ;
 
@@ -133,6 +137,46 @@ TEST_F(EndToEnd, SecondRunIsUpToDateAndAKilledFlowResumesBitForBit) {
   ASSERT_EQ(run("b.db", "b3.log"), 0);
   EXPECT_THAT(text("b3.log"), HasSubstr("everything is up to date"));
 }
+
+/// The stage processes whose command line names `catalog` (the runner's children).
+std::vector<pid_t> processes_naming(const std::filesystem::path& catalog) {
+  std::vector<pid_t> found;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(entry.path() / "cmdline");
+    std::string command_line((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
+    std::replace(command_line.begin(), command_line.end(), '\0', ' ');
+    if (command_line.find("/flow ") != std::string::npos &&
+        command_line.find(catalog.string()) != std::string::npos) {
+      found.push_back(std::stoi(name));
+    }
+  }
+  return found;
+}
+
+TEST_F(EndToEnd, ATerminatedRunnerStopsItsStagesAndTheRerunCompletes) {
+  const pid_t pid = start_run("c.db", "c1.log");
+  bool flowing = false;
+  for (int i = 0; i < 1200 && !flowing; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    flowing = !processes_naming(dir_ / "c.db").empty();
+  }
+  ASSERT_TRUE(flowing) << text("c1.log");
+  ::kill(pid, SIGTERM);  // the runner alone, as a scheduler or `kill` would
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << text("c1.log");
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM) << text("c1.log");
+  EXPECT_THAT(text("c1.log"), HasSubstr("interrupted by signal"));
+  // Reaped before the runner exited: no flow keeps running unsupervised.
+  EXPECT_THAT(processes_naming(dir_ / "c.db"), ::testing::IsEmpty());
+
+  ASSERT_EQ(run("c.db", "c2.log"), 0) << text("c2.log");
+  EXPECT_THAT(text("c2.log"), HasSubstr("finished  sample theta_deg=24"));
+}
+
 
 }  // namespace
 }  // namespace chuteflow
