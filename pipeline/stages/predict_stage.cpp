@@ -12,6 +12,15 @@
 #include <string>
 
 namespace chuteflow::pipeline {
+namespace {
+
+db::ArtifactRef store_text(const StageWork& work, const std::string& kind,
+                           const std::string& text) {
+  return work.context.catalogs.primary().store_artifact(
+      kind, std::as_bytes(std::span(text.data(), text.size())));
+}
+
+}  // namespace
 
 db::StageOutputs predict_stage(const StageWork& work) {
   const nlohmann::json& config = work.resolution.key.config;
@@ -28,12 +37,18 @@ db::StageOutputs predict_stage(const StageWork& work) {
       rheology = fit::rheology_from_fit(nlohmann::json::parse(text).get<fit::FitResult>());
     } catch (const fit::UnidentifiableError& error) {
       // A result, not a failure: these data do not determine the laws well enough to predict.
-      db::StageOutputs outputs;
+      // The artifact says so in the prediction's place, so `predict --json` has it to print.
       db::Prediction row;
       row.theta_deg = config.at("theta_deg").get<double>();
       row.inputs = {{"laws", config.at("laws")}};
       row.outcome = "unidentifiable laws";
       row.fit = fit_id;
+      const std::string text = nlohmann::json{
+          {"theta_deg", row.theta_deg},
+          {"status", row.outcome},
+          {"reason", error.what()}}.dump();
+      db::StageOutputs outputs;
+      outputs.artifacts.push_back({"prediction", store_text(work, "prediction", text)});
       outputs.predictions.push_back(std::move(row));
       outputs.message = error.what();
       return outputs;
@@ -60,9 +75,7 @@ db::StageOutputs predict_stage(const StageWork& work) {
   }
   row.fit = fit_id;
   db::StageOutputs outputs;
-  outputs.artifacts.push_back(
-      {"prediction", work.context.catalogs.primary().store_artifact(
-                         "prediction", std::as_bytes(std::span(text.data(), text.size())))});
+  outputs.artifacts.push_back({"prediction", store_text(work, "prediction", text)});
   outputs.predictions.push_back(std::move(row));
   return outputs;
 }
