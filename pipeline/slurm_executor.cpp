@@ -77,6 +77,8 @@ std::string slurm_state(const std::string& id) {
 
 namespace {
 
+constexpr int kPollsBeforeLost = 300;  // about 5 minutes of polls
+
 // "12_3" -> task 3 of array 12.
 std::optional<std::pair<std::string, int>> array_task(const std::string& id) {
   const std::size_t underscore = id.rfind('_');
@@ -352,12 +354,19 @@ std::vector<JobUpdate> SlurmExecutor::poll(double wait_seconds) {
       // Gone from squeue: ask the accounting database.
       if (run_command({"sacct", "-n", "-P", "-X", "-j", id, "-o", "State,Reason"}, output) != 0 ||
           output.empty()) {
+        // Purged from the controller without accounting: its result is unknown, do not wait
+        // forever (a rerun merges its shard if it did complete).
+        if (++job.unseen < kPollsBeforeLost) continue;
+        job.state = JobState::kFailed;
+        updates.push_back(
+            {job.handle, job.state, "SLURM job " + id + " is known to neither squeue nor sacct"});
         continue;
       }
       const std::string line = output.substr(0, output.find('\n'));
       const std::size_t a = line.find('|');
       it = seen.emplace(id, std::make_pair(line.substr(0, a), line.substr(a + 1))).first;
     }
+    job.unseen = 0;
     const JobState state = job_state_from_slurm(it->second.first);
     if (state == job.state) continue;
     job.state = state;

@@ -37,8 +37,9 @@ chuteflow_configure() {
   if [ ! -f "$dir/CMakeCache.txt" ]; then
     echo "chuteflow: configuring $dir ($*)"
   fi
-  cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release "$@" > "$dir.configure.log" 2>&1 || {
-    cat "$dir.configure.log" >&2
+  mkdir -p "$dir"
+  cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release "$@" > "$dir/configure.log" 2>&1 || {
+    cat "$dir/configure.log" >&2
     return 1
   }
 }

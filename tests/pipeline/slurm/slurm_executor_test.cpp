@@ -105,6 +105,18 @@ TEST(SlurmExecutor, DryRunPrintsTheArraySubmissionsAndWritesNothing) {
   EXPECT_TRUE(out.str().empty());
 }
 
+TEST(SlurmStates, EachSlurmStateMapsToTheRunnersState) {
+  EXPECT_EQ(job_state_from_slurm("PENDING"), JobState::kPending);
+  EXPECT_EQ(job_state_from_slurm("RUNNING"), JobState::kRunning);
+  EXPECT_EQ(job_state_from_slurm("COMPLETING"), JobState::kRunning);  // not merged yet
+  EXPECT_EQ(job_state_from_slurm("COMPLETED"), JobState::kSucceeded);
+  EXPECT_EQ(job_state_from_slurm("CANCELLED by 0"), JobState::kCancelled);
+  EXPECT_EQ(job_state_from_slurm("TIMEOUT"), JobState::kTimedOut);
+  EXPECT_EQ(job_state_from_slurm("FAILED"), JobState::kFailed);
+  EXPECT_EQ(job_state_from_slurm("OUT_OF_MEMORY"), JobState::kFailed);
+  EXPECT_EQ(job_state_from_slurm("NODE_FAIL"), JobState::kFailed);
+}
+
 class ShardMerge : public ::testing::Test {
  protected:
   void SetUp() override {

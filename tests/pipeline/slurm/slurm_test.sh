@@ -8,7 +8,8 @@
 #      and `chuteflow status` shows each stage's SLURM job state;
 #   3. a flow task cancelled with scancel mid-run leaves the catalog as it was, is reported with
 #      SLURM's state, its sample is cancelled by SLURM, and the rerun submits only those two;
-#   4. a job that exceeds its time limit is reported TIMEOUT with SLURM's reason and merges nothing.
+#   4. a job that exceeds its time limit, and one that cannot start, are reported TIMEOUT and
+#      FAILED with SLURM's reasons and merge nothing.
 # Every daemon runs under `timeout` and is stopped (by pid) on exit, after its jobs are cancelled.
 # Exits 77 (ctest: skipped) where SLURM cannot run: not root, or slurm-wlm/munge not installed.
 # Usage: slurm_test.sh BIN_DIR
@@ -212,4 +213,13 @@ cat slow.log
 grep -q "timed out *flow theta_deg=24: SLURM job [0-9]* State=TIMEOUT Reason=TimeLimit" slow.log ||
   fail "the time limit was not reported with SLURM's reason"
 [ "$(executions slurm.db)" -eq "$((before + 4))" ] || fail "the timed out job changed the catalog"
+
+echo "== a job that fails"
+sed -e 's/"name": "slow"/"name": "bad"/' -e 's/"duration": 100000/"duration": 20/' slow.json > bad.json
+if cf run bad.json --catalog slurm.db --executor slurm --sbatch-option=--input=/nonexistent/stdin \
+  > bad.log 2>&1; then cat bad.log; fail "a job that cannot start succeeded"; fi
+cat bad.log
+grep -q "failed *flow theta_deg=24: SLURM job [0-9]* State=FAILED Reason=JobLaunchFailure" bad.log ||
+  fail "the failure was not reported with SLURM's reason"
+[ "$(executions slurm.db)" -eq "$((before + 4))" ] || fail "the failed job changed the catalog"
 echo "PASS ($SECONDS s)"
