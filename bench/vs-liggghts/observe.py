@@ -21,8 +21,9 @@ since blocks shorter than a few t_int understate the error; the drift (last bloc
 shows whether the window really is steady.
 Ensembles: a code named on several dumps (CODE=PATH1 CODE=PATH2 ..., independent beds or seeds
 run with one protocol) is reported as the mean over its runs of each run's window mean, with
-sigma = stdev(run means) / sqrt(runs): the spread of independent runs, which includes the slow
-swings that one run's blocks understate; the mean single-run sigma is printed beside it.
+sigma the larger of stdev(run means) / sqrt(runs) (the spread of independent runs, which includes
+the slow swings that one run's blocks understate) and rms(single-run sigma) / sqrt(runs) (a floor:
+the spread of 2-4 runs is itself uncertain by 40-70 %).
 Two codes agree when |a - b| <= 2 sqrt(sigma_a^2 + sigma_b^2).
 Plain Python (no numpy).
 """
@@ -137,7 +138,9 @@ def ensemble(code_runs):
     out = {"runs": len(code_runs), "n": n, "run_means": {}, "run_sigma": {}}
     for k in keys:
         means = [r[k][0] for r in code_runs]
-        out[k] = (statistics.fmean(means), statistics.stdev(means) / math.sqrt(len(means)),
+        spread = statistics.stdev(means) / math.sqrt(len(means))
+        floor = math.sqrt(statistics.fmean(r[k][1] ** 2 for r in code_runs) / len(means))
+        out[k] = (statistics.fmean(means), max(spread, floor),
                   statistics.fmean(r[k][2] for r in code_runs))
         out["run_means"][k] = means
         out["run_sigma"][k] = statistics.fmean(r[k][1] for r in code_runs)
@@ -180,7 +183,7 @@ def main():
     keys = ["phi", "v_s", "ke", "ke_rot", "h"]
     print(f"steady window {args.steady_from} <= t <= {args.steady_until} tau, {args.blocks} blocks; "
           "value +- sigma (one run: larger of block and autocorrelation error; several runs: "
-          "spread of the run means / sqrt(runs))")
+          "larger of the spread of the run means and the rms run sigma, / sqrt(runs))")
     for code, r in results.items():
         print(f"  {code:9s} ({r['runs']} run(s), {r['n']} snapshots): " + "  ".join(
             f"{k} = {r[k][0]:.4f} +- {r[k][1]:.4f}" for k in keys if k in r))
