@@ -157,7 +157,8 @@ struct Profile {
   friend bool operator==(const Profile&, const Profile&) = default;
 };
 
-/// The bulk (layer-averaged, time-averaged) result of one sampled steady run.
+/// The bulk (layer-averaged, time-averaged) result of one sampled run. Only a `steady` run has
+/// rheology (I, phi, mu, N1/P, N2/P); the others keep the scene's columns and NaN rheology.
 struct BulkResult {
   Measured theta_deg;     // inclination
   Measured layer_height;  // flowing layer height H
@@ -170,6 +171,9 @@ struct BulkResult {
   double box_x = 0.0;
   double box_z = 0.0;
   std::int64_t particle_count = 0;
+  /// steady, accelerating, decelerating, arrested or unstable; empty (catalogs before schema 3):
+  /// derived from the execution's status.
+  std::string verdict;
   friend bool operator==(const BulkResult&, const BulkResult&) = default;
 };
 

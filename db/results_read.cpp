@@ -164,14 +164,15 @@ std::optional<BulkResult> read_bulk(Connection& connection, ExecutionId executio
   Statement select(connection,
                    "SELECT theta_deg, theta_deg_err, layer_height, layer_height_err, e_n, e_n_err, "
                    "inertial_number, inertial_number_err, phi, phi_err, mu, mu_err, n1_over_p, "
-                   "n1_over_p_err, n2_over_p, n2_over_p_err, box_x, box_z, particle_count "
-                   "FROM bulk_result WHERE execution_id = ?");
+                   "n1_over_p_err, n2_over_p, n2_over_p_err, box_x, box_z, particle_count, "
+                   "verdict FROM bulk_result WHERE execution_id = ?");
   select.bind_all(execution.value);
   if (!select.step()) return std::nullopt;
-  return BulkResult{measured(select, 0),  measured(select, 2),  measured(select, 4),
-                    measured(select, 6),  measured(select, 8),  measured(select, 10),
-                    measured(select, 12), measured(select, 14), select.real(16),
-                    select.real(17),      select.integer(18)};
+  return BulkResult{
+      measured(select, 0),  measured(select, 2),  measured(select, 4),
+      measured(select, 6),  measured(select, 8),  measured(select, 10),
+      measured(select, 12), measured(select, 14), select.real(16),
+      select.real(17),      select.integer(18),   select.optional_text(19).value_or("")};
 }
 
 std::vector<Spectrum> read_spectra(Connection& connection, ExecutionId execution) {

@@ -106,14 +106,15 @@ void insert_bulk(Connection& connection, ExecutionId execution, const BulkResult
                    "INSERT INTO bulk_result (execution_id, theta_deg, theta_deg_err, layer_height, "
                    "layer_height_err, e_n, e_n_err, inertial_number, inertial_number_err, phi, "
                    "phi_err, mu, mu_err, n1_over_p, n1_over_p_err, n2_over_p, n2_over_p_err, "
-                   "box_x, box_z, particle_count) "
-                   "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+                   "box_x, box_z, particle_count, verdict) "
+                   "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   insert
       .bind_all(execution.value, bulk.theta_deg.value, bulk.theta_deg.err, bulk.layer_height.value,
                 bulk.layer_height.err, bulk.e_n.value, bulk.e_n.err, bulk.inertial_number.value,
                 bulk.inertial_number.err, bulk.phi.value, bulk.phi.err, bulk.mu.value, bulk.mu.err,
                 bulk.n1_over_p.value, bulk.n1_over_p.err, bulk.n2_over_p.value, bulk.n2_over_p.err,
-                bulk.box_x, bulk.box_z, bulk.particle_count)
+                bulk.box_x, bulk.box_z, bulk.particle_count,
+                bulk.verdict.empty() ? std::nullopt : std::optional<std::string>(bulk.verdict))
       .run();
 }
 

@@ -353,7 +353,24 @@ SELECT c.execution_id AS run_id, c.time, c.hash, a.size,
 FROM checkpoint c JOIN artifact a ON a.hash = c.hash;
 )sql";
 
-constexpr std::array<const char*, kVersion> kMigrations = {kVersion1, kVersion2};
+// Version 3: every sampled run has a bulk row, steady or not, so that the `bulk` view lists each
+// angle with its verdict (steady, accelerating, decelerating, arrested, unstable); only steady
+// rows carry rheology (NULL otherwise). Rows written before it were all steady.
+constexpr const char* kVersion3 = R"sql(
+ALTER TABLE bulk_result ADD COLUMN verdict TEXT;
+
+DROP VIEW bulk;
+CREATE VIEW bulk AS
+SELECT b.execution_id AS run_id, e.scene_hash,
+       coalesce(b.verdict, CASE e.status WHEN 'done' THEN 'steady' ELSE e.status END) AS status,
+       b.theta_deg, b.theta_deg_err, b.layer_height, b.layer_height_err, b.e_n, b.e_n_err,
+       b.inertial_number AS I, b.inertial_number_err AS I_err, b.phi, b.phi_err, b.mu, b.mu_err,
+       b.n1_over_p, b.n1_over_p_err, b.n2_over_p, b.n2_over_p_err,
+       b.box_x, b.box_z, b.particle_count
+FROM bulk_result b JOIN execution e ON e.id = b.execution_id;
+)sql";
+
+constexpr std::array<const char*, kVersion> kMigrations = {kVersion1, kVersion2, kVersion3};
 
 constexpr char kSqliteMagic[] = "SQLite format 3";  // followed by a NUL byte: 16 bytes
 

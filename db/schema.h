@@ -14,7 +14,9 @@ namespace chuteflow::db::schema {
 ///   1  scenes, executions, artifacts and all result tables, the user views
 ///   2  leases and resume: executions gain heartbeat_at and pid_start_ticks (stale-run detection
 ///      across hosts and against pid reuse), the checkpoint table and view
-inline constexpr int kVersion = 2;
+///   3  bulk_result gains verdict: every sampled run has a bulk row (NULL rheology unless
+///      steady), and the `bulk` view's status is that verdict
+inline constexpr int kVersion = 3;
 
 /// PRAGMA application_id of every catalog ("CFLW").
 inline constexpr std::int32_t kApplicationId = 0x43464C57;

@@ -20,6 +20,13 @@ class WorkflowError : public InputError {
   using InputError::InputError;
 };
 
+/// A stage whose input ended without the result it needs (e.g. a flow on an unstable settle):
+/// not an error of the user's, a recorded outcome upstream. Nothing is written.
+class BlockedError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// An executor that could not start, track or cancel a job (fork failed, sbatch refused, ...).
 class ExecutorError : public std::runtime_error {
  public:

@@ -1,6 +1,7 @@
 #include "pipeline/local_executor.h"
 
 #include "pipeline/errors.h"
+#include "pipeline/stage_cli.h"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -21,6 +22,10 @@ namespace {
 constexpr auto kPollStep = std::chrono::milliseconds(20);
 
 std::string exit_reason(int status) {
+  if (WIFEXITED(status) && WEXITSTATUS(status) == kExitBlocked) {
+    return "blocked: an input ended without the result it needs (exit code " +
+           std::to_string(kExitBlocked) + ")";
+  }
   if (WIFEXITED(status)) return "exit code " + std::to_string(WEXITSTATUS(status));
   if (WIFSIGNALED(status)) {
     const int signal = WTERMSIG(status);
@@ -190,7 +195,8 @@ std::vector<std::string> LocalExecutor::describe(
   std::string line = shell_quote(invocation.argv);
   if (!after_names.empty()) {
     line += "    # after";
-    for (std::size_t i = 0; i < after_names.size() && i < 3; ++i) line += " " + after_names[i] + ";";
+    for (std::size_t i = 0; i < after_names.size() && i < 3; ++i)
+      line += " " + after_names[i] + ";";
     if (after_names.size() > 3) line += " and " + std::to_string(after_names.size() - 3) + " more";
   }
   return {line};

@@ -6,16 +6,23 @@ namespace chuteflow::pipeline {
 
 std::string_view to_string(ResolutionState state) {
   switch (state) {
-    case ResolutionState::kUpToDate: return "up to date";
-    case ResolutionState::kRecorded: return "recorded";
-    case ResolutionState::kToRun: return "runs";
-    case ResolutionState::kWaiting: return "runs after its inputs";
-    case ResolutionState::kBlocked: return "blocked";
+    case ResolutionState::kUpToDate:
+      return "up to date";
+    case ResolutionState::kRecorded:
+      return "recorded";
+    case ResolutionState::kToRun:
+      return "runs";
+    case ResolutionState::kWaiting:
+      return "runs after its inputs";
+    case ResolutionState::kBlocked:
+      return "blocked";
   }
   return "unknown";
 }
 
-std::string short_hash(const std::string& hash) { return hash.substr(0, 12) + "…"; }
+std::string short_hash(const std::string& hash) {
+  return hash.substr(0, 12) + "…";
+}
 
 Resolver::Resolver(const CatalogStack& catalogs, ConfigCanonicalizer canonicalize,
                    RunSelector select_runs, std::string engine_version)
@@ -45,9 +52,11 @@ std::vector<std::string> contribution(const FoundExecution& input) {
 }
 
 // A fit (and the report) takes every run that has an outcome and leaves out the blocked ones;
+// a sample also takes an unstable flow (to record the angle as `unstable` in the bulk view);
 // the other stages need a `done` input.
 bool input_usable(StageKind consumer, db::Status status) {
   if (consumer == StageKind::fit || consumer == StageKind::report) return has_result(status);
+  if (consumer == StageKind::sample && status == db::Status::kUnstable) return true;
   return status == db::Status::kDone;
 }
 
@@ -66,8 +75,8 @@ Resolution Resolver::compute(const StageRequest& request) {
       if (!has_outcome) {
         const bool blocked = upstream.state == ResolutionState::kBlocked;
         resolution.state = blocked ? ResolutionState::kBlocked : ResolutionState::kWaiting;
-        resolution.reason = (blocked ? "input " : "waits on ") + input.title() +
-                            (blocked ? " is blocked" : "");
+        resolution.reason =
+            (blocked ? "input " : "waits on ") + input.title() + (blocked ? " is blocked" : "");
         return resolution;
       }
       const FoundExecution& found = *upstream.existing;
@@ -140,9 +149,9 @@ Resolution Resolver::compute(const StageRequest& request) {
       break;
     case db::Status::kRunning:
       resolution.state = ResolutionState::kToRun;
-      resolution.reason = "key " + short_hash(resolution.key_hash) +
-                          " is recorded running (pid " + std::to_string(execution.pid) + " on " +
-                          execution.host + "); resumes from its last checkpoint if that died";
+      resolution.reason = "key " + short_hash(resolution.key_hash) + " is recorded running (pid " +
+                          std::to_string(execution.pid) + " on " + execution.host +
+                          "); resumes from its last checkpoint if that died";
       break;
     case db::Status::kFailed:
     case db::Status::kCancelled:

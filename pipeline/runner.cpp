@@ -5,6 +5,7 @@
 #include "db/canonical_json.h"
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <map>
 
@@ -63,8 +64,12 @@ void write_request(const InvocationSettings& settings, const StageRequest& reque
   if (!stream) throw InputError(file.string() + ": cannot write the request file");
 }
 
-int threads_per_job(int cores, int jobs) {
-  return std::max(1, cores / std::max(1, jobs));
+int threads_per_job(int cores, int jobs, double load) {
+  const int share = cores / std::max(1, jobs);
+  const double idle = std::max(0.0, static_cast<double>(cores) - std::max(0.0, load));
+  // Rounded: a little background load (0.1 on an idle machine) must not cost a thread.
+  const int idle_share = static_cast<int>(std::lround(idle / std::max(1, jobs)));
+  return std::max(1, std::min(share, idle_share));
 }
 
 Invocation make_invocation(const InvocationSettings& settings, const StageRequest& request,

@@ -39,8 +39,12 @@ void write_request(const InvocationSettings& settings, const StageRequest& reque
 Invocation make_invocation(const InvocationSettings& settings, const StageRequest& request,
                            const std::vector<const StageRequest*>& upstream);
 
-/// Threads per job: max(1, cores / jobs).
-int threads_per_job(int cores, int jobs);
+/// Threads per job: cores / jobs, but no more than the idle cores (cores - load, `load` the
+/// 1-minute load average) allow, rounded, and at least 1. OpenMP threads waiting at a barrier for a
+/// descheduled partner spin their time slice away: on this 2-core host at a load of 19, a
+/// 2-thread settle ran at 4e4 particle-steps/s and a 1-thread one at 1.1e6 (docs/workflows.md).
+/// Results do not depend on the thread count.
+int threads_per_job(int cores, int jobs, double load = 0.0);
 
 struct NodeOutcome {
   std::size_t node = 0;

@@ -32,6 +32,13 @@ namespace chuteflow::pipeline {
 
 namespace {
 
+/// The 1-minute load average (/proc/loadavg), 0 where it cannot be read.
+double load_average() {
+  std::ifstream in("/proc/loadavg");
+  double load = 0.0;
+  return in >> load ? load : 0.0;
+}
+
 struct RunFlags {
   std::string workflow;
   std::string catalog = "chuteflow.db";
@@ -109,7 +116,8 @@ int command_run(const RunFlags& flags, const char* argv0) {
   settings.bin_dir = own_directory(argv0);
   settings.catalog = std::filesystem::absolute(flags.catalog);
   settings.work_dir = work_directory(flags.catalog, workflow.name);
-  settings.threads = threads_per_job(cores, flags.jobs);
+  const double load = load_average();
+  settings.threads = threads_per_job(cores, flags.jobs, load);
   const bool slurm = flags.executor == "slurm";
   std::unique_ptr<Executor> executor;
   if (slurm) {
@@ -124,6 +132,10 @@ int command_run(const RunFlags& flags, const char* argv0) {
     executor = std::make_unique<SlurmExecutor>(spec, settings.work_dir / "slurm", std::cout);
   } else {
     executor = std::make_unique<LocalExecutor>(flags.jobs);
+  }
+  if (!slurm && settings.threads < threads_per_job(cores, flags.jobs)) {
+    std::cout << "load " << load << " on " << cores << " cores: " << settings.threads
+              << " thread(s) per job\n";
   }
   if (flags.dry_run) {
     std::cout << "commands ("

@@ -61,23 +61,28 @@ std::string describe(StageKind stage) {
              "settled state (artifact settled_state), scalars layer_height, bulk_solids_fraction.";
     case StageKind::flow:
       return "flow: tilt a settled bed to theta and run it, checkpointing as it goes (a killed\n"
-             "run resumes from its last checkpoint). Reads: the settle execution (--settled ID|KEY)\n"
-             "and --config flow.json and/or --theta/--duration. Writes: the time series 'flow',\n"
-             "the profile frames, the final state, checkpoints.";
+             "run resumes from its last checkpoint). Reads: the settle execution\n"
+             "(--settled ID|KEY) and --config flow.json and/or --theta/--duration. Writes: the\n"
+             "time series 'flow', the profile frames, the final state, checkpoints. Exits 3\n"
+             "(blocked) when the settle ended unstable.";
     case StageKind::sample:
       return "sample: steady state, time-averaged profiles, bulk averages with error bars and\n"
              "spectra of one flow. Reads: the flow execution (--flow ID|KEY), optional --config\n"
-             "sample.json. Writes: the bulk row, profiles, spectra (none for an accelerating\n"
-             "flow, which is recorded 'accelerating').";
+             "sample.json. Writes: a bulk row with the verdict (steady, accelerating, arrested,\n"
+             "unstable; rheology only when steady), onset_time, t95, and for a steady flow the\n"
+             "profiles, the momentum-balance errors, the h_bulk series and the spectra.";
     case StageKind::fit:
       return "fit: joint fit of mu(I), phi(I), N1/P, N2/P over the bulk rows of the sampled runs\n"
-             "matching --where (an SQL expression over the catalog's bulk view). Reads only the\n"
-             "catalog; runs no simulation. Writes: the fit (laws, parameters, covariance).";
+             "matching --where (an SQL expression over the catalog's bulk view; steady rows\n"
+             "only). Reads only the catalog; runs no simulation. Writes: the fit (laws,\n"
+             "parameters, covariance).";
     case StageKind::predict:
       return "predict: the steady bulk flow (I, phi, H, mu) at --theta from the laws of a fit\n"
-             "(--laws FIT-EXECUTION-ID) or the paper's (--laws patro2024). Reads only the catalog.\n"
+             "(--laws FIT-EXECUTION-ID) or the paper's (--laws patro2024). Reads only the "
+             "catalog.\n"
              "Writes: the prediction; --json also prints it.";
-    case StageKind::report: break;
+    case StageKind::report:
+      break;
   }
   return "";
 }
@@ -107,11 +112,20 @@ StageRequest request_of(const CatalogStack& catalogs, const FoundExecution& foun
   request.label = "execution " + std::to_string(found.execution.id.value);
   std::string role;
   switch (request.stage) {
-    case StageKind::flow: role = "settled"; break;
-    case StageKind::sample: role = "flow"; break;
-    case StageKind::fit: role = "runs"; break;
-    case StageKind::predict: role = "laws"; break;
-    default: break;
+    case StageKind::flow:
+      role = "settled";
+      break;
+    case StageKind::sample:
+      role = "flow";
+      break;
+    case StageKind::fit:
+      role = "runs";
+      break;
+    case StageKind::predict:
+      role = "laws";
+      break;
+    default:
+      break;
   }
   for (const std::string& hash : found.execution.key.input_hashes) {
     if (std::optional<FoundExecution> input = catalogs.find(hash)) {
@@ -121,8 +135,8 @@ StageRequest request_of(const CatalogStack& catalogs, const FoundExecution& foun
   return request;
 }
 
-FoundExecution require(const CatalogStack& catalogs, const std::string& reference,
-                       StageKind stage, const std::string& option) {
+FoundExecution require(const CatalogStack& catalogs, const std::string& reference, StageKind stage,
+                       const std::string& option) {
   if (reference.empty()) throw InputError(option + " is required (an execution id or key hash)");
   std::optional<FoundExecution> found = find_by_reference(catalogs, reference);
   if (!found) throw InputError(option + " " + reference + ": no such execution in the catalog");
@@ -158,7 +172,8 @@ StageRequest build_request(StageKind stage, const CommonOptions& common, const S
     case StageKind::flow: {
       if (flags.theta_deg) request.config["theta_deg"] = *flags.theta_deg;
       if (flags.duration) request.config["duration"] = *flags.duration;
-      if (flags.checkpoint_interval) request.config["checkpoint_interval"] = *flags.checkpoint_interval;
+      if (flags.checkpoint_interval)
+        request.config["checkpoint_interval"] = *flags.checkpoint_interval;
       request.inputs["settled"] = {
           request_of(catalogs, require(catalogs, flags.settled, StageKind::settle, "--settled"))};
       break;
@@ -194,14 +209,15 @@ StageRequest build_request(StageKind stage, const CommonOptions& common, const S
       }
       break;
     }
-    case StageKind::report: break;
+    case StageKind::report:
+      break;
   }
   return request;
 }
 
 int run(StageKind stage, const CommonOptions& common, const StageFlags& flags) {
-  if (common.threads < 1) throw InputError("--threads = " + std::to_string(common.threads) +
-                                           ": must be >= 1");
+  if (common.threads < 1)
+    throw InputError("--threads = " + std::to_string(common.threads) + ": must be >= 1");
   db::OpenOptions main_options;
   const bool creates = stage == StageKind::settle || stage == StageKind::predict;
   main_options.create_if_missing = creates && common.shard.empty();
@@ -234,9 +250,8 @@ int run(StageKind stage, const CommonOptions& common, const StageFlags& flags) {
   StageContext context{catalogs, common.threads, std::cout, is_terminal(stdout)};
   const StageReport report = run_stage(request, context);
   if (stage == StageKind::predict && flags.json) {
-    const std::vector<std::byte> bytes =
-        read_input_artifact({&catalogs.primary(), *catalogs.primary().execution(report.execution)},
-                            "prediction");
+    const std::vector<std::byte> bytes = read_input_artifact(
+        {&catalogs.primary(), *catalogs.primary().execution(report.execution)}, "prediction");
     std::cout << std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size()) << "\n";
   }
   return kExitOk;
@@ -249,7 +264,8 @@ int stage_main(StageKind stage, int argc, char** argv) {
   CommonOptions common;
   StageFlags flags;
   app.add_option("--catalog", common.catalog, "the catalog file (SQLite); default ./chuteflow.db");
-  app.add_option("--threads", common.threads, "threads of the engine (results do not depend on it)");
+  app.add_option("--threads", common.threads,
+                 "threads of the engine (results do not depend on it)");
   app.add_option("--request", common.request_file,
                  "a stage request file (JSON, as the workflow runner writes it) instead of flags");
   app.add_option("--shard", common.shard,
@@ -271,10 +287,12 @@ int stage_main(StageKind stage, int argc, char** argv) {
       break;
     case StageKind::sample:
       app.add_option("--flow", flags.flow, "the flow execution: id or key hash");
-      app.add_option("--config", flags.config_file, "sample JSON (pipeline/sample/sample_config.h)");
+      app.add_option("--config", flags.config_file,
+                     "sample JSON (pipeline/sample/sample_config.h)");
       break;
     case StageKind::fit:
-      app.add_option("--where", flags.where, "SQL filter over the bulk view, e.g. \"theta_deg <= 38\"");
+      app.add_option("--where", flags.where,
+                     "SQL filter over the bulk view, e.g. \"theta_deg <= 38\"");
       app.add_option("--model", flags.model, "friction law: mk or jfp")
           ->check(CLI::IsMember({"mk", "jfp"}));
       app.add_option("--config", flags.config_file, "fit JSON {\"options\": {...}} (fit/fit.h)");
@@ -285,7 +303,8 @@ int stage_main(StageKind stage, int argc, char** argv) {
       app.add_option("--settled-height", flags.settled_height, "settled layer height H_min in d");
       app.add_flag("--json", flags.json, "print the prediction as JSON");
       break;
-    case StageKind::report: break;
+    case StageKind::report:
+      break;
   }
   try {
     app.parse(argc, argv);
@@ -295,6 +314,9 @@ int stage_main(StageKind stage, int argc, char** argv) {
   const std::string name(stage_name(stage));
   try {
     return run(stage, common, flags);
+  } catch (const BlockedError& error) {
+    std::cerr << name << ": " << error.what() << "\n";
+    return kExitBlocked;
   } catch (const InputError& error) {
     std::cerr << name << ": " << error.what() << "\n";
   } catch (const dem::ConfigError& error) {

@@ -3,7 +3,9 @@
 // a cluster), running the stage and turning errors into messages and exit codes.
 //
 // Exit codes: 0 done (or up to date; an unstable run is a recorded outcome, also 0),
-// 2 bad input (nothing written), 1 any other failure (the execution is marked failed).
+// 2 bad input (nothing written), 3 blocked (an input ended without the result this stage needs,
+// e.g. an unstable settle; nothing written), 1 any other failure (the execution is marked
+// failed).
 #pragma once
 
 #include "pipeline/stage_kind.h"
@@ -13,6 +15,7 @@ namespace chuteflow::pipeline {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;
 inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitBlocked = 3;
 
 int stage_main(StageKind stage, int argc, char** argv);
 

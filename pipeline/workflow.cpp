@@ -72,7 +72,8 @@ Study parse_study(const nlohmann::json& object, const std::string& where, std::s
       throw_field_error(fields.field_path("cases"), *cases, "must be a non-empty list of objects");
     }
     for (std::size_t i = 0; i < cases->size(); ++i) {
-      study.cases.push_back(parse_overrides((*cases)[i], index_path(fields.field_path("cases"), i)));
+      study.cases.push_back(
+          parse_overrides((*cases)[i], index_path(fields.field_path("cases"), i)));
     }
   }
   fields.reject_unknown();
@@ -80,8 +81,7 @@ Study parse_study(const nlohmann::json& object, const std::string& where, std::s
 }
 
 std::vector<StageKind> parse_scene_stages(JsonFields& fields) {
-  const std::vector<std::string> names =
-      fields.strings("stages", {"settle", "flow", "sample"});
+  const std::vector<std::string> names = fields.strings("stages", {"settle", "flow", "sample"});
   const std::vector<StageKind> chain = {StageKind::settle, StageKind::flow, StageKind::sample};
   std::vector<StageKind> stages;
   for (std::size_t i = 0; i < names.size(); ++i) {
@@ -317,11 +317,14 @@ std::vector<Scene> expand_scenes(const Workflow& workflow) {
           for (const auto& [path, value] : study.cases[c].items()) scene.parameters[path] = value;
         }
         apply_overrides(scene, scene.parameters);
-        scene.label = label_of(scene.parameters, {"scene", "flow", "sample"});
-        scene.scene_label = label_of(scene.parameters, {"scene"});
-        scene.flow_label = label_of(scene.parameters, {"scene", "flow"});
-        const std::string identity =
-            nlohmann::json{scene.scene, scene.flow, scene.sample}.dump();
+        // Labels name the study's `set` values too: two studies that differ only there (e.g.
+        // two layer heights) must not print the same titles.
+        nlohmann::json named = study.set;
+        for (const auto& [path, value] : scene.parameters.items()) named[path] = value;
+        scene.label = label_of(named, {"scene", "flow", "sample"});
+        scene.scene_label = label_of(named, {"scene"});
+        scene.flow_label = label_of(named, {"scene", "flow"});
+        const std::string identity = nlohmann::json{scene.scene, scene.flow, scene.sample}.dump();
         if (seen.insert(identity).second) scenes.push_back(std::move(scene));
       }
       more = false;

@@ -26,22 +26,22 @@ db::FitResult to_catalog(const fit::FitResult& result, const std::vector<db::Exe
     }
     row.residuals.chi2 = law.chi2.value_or(std::nan(""));
     row.residuals.points = static_cast<std::int64_t>(law.residuals);
-    row.residuals.dof = static_cast<std::int64_t>(law.residuals) -
-                        static_cast<std::int64_t>(law.parameters.size());
-    row.residuals.chi2_per_dof =
-        row.residuals.dof > 0 ? row.residuals.chi2 / static_cast<double>(row.residuals.dof)
-                              : std::nan("");
+    row.residuals.dof =
+        static_cast<std::int64_t>(law.residuals) - static_cast<std::int64_t>(law.parameters.size());
+    row.residuals.chi2_per_dof = row.residuals.dof > 0
+                                     ? row.residuals.chi2 / static_cast<double>(row.residuals.dof)
+                                     : std::nan("");
     row.residuals.aic = law.aic.value_or(std::nan(""));
     row.residuals.bic = law.bic.value_or(std::nan(""));
     stored.laws.push_back(std::move(row));
   }
-  stored.total = {result.chi2,
-                  static_cast<std::int64_t>(result.points),
-                  static_cast<std::int64_t>(result.residuals) -
-                      static_cast<std::int64_t>(result.parameters),
-                  result.chi2_per_dof,
-                  result.aic,
-                  result.bic};
+  stored.total = {
+      result.chi2,
+      static_cast<std::int64_t>(result.points),
+      static_cast<std::int64_t>(result.residuals) - static_cast<std::int64_t>(result.parameters),
+      result.chi2_per_dof,
+      result.aic,
+      result.bic};
   stored.runs = runs;
   stored.options = options;
   stored.solver_report = result.ceres_report;
@@ -57,7 +57,11 @@ db::StageOutputs fit_stage(const StageWork& work) {
   std::vector<db::ExecutionId> runs;
   for (const InputExecution& input : work.resolution.inputs) {
     const std::optional<db::BulkResult> bulk = input.found.catalog->bulk(input.found.execution.id);
-    if (!bulk) continue;
+    // Non-steady runs have a bulk row (their verdict) but no rheology: never a fit point. An
+    // empty verdict is a row written before schema 3, when only steady runs had rows.
+    const bool steady = bulk && input.found.execution.status == db::Status::kDone &&
+                        (bulk->verdict.empty() || bulk->verdict == "steady");
+    if (!steady) continue;
     fit::RheologyPoint point;
     point.inertial = bulk->inertial_number.value;
     point.inertial_err = bulk->inertial_number.err;
@@ -76,7 +80,7 @@ db::StageOutputs fit_stage(const StageWork& work) {
     runs.push_back(input.found.execution.id);
   }
   if (points.empty()) {
-    throw InputError(work.request.title() + ": no sampled run with a bulk row matches where \"" +
+    throw InputError(work.request.title() + ": no steady sampled run matches where \"" +
                      config.value("where", "") + "\"");
   }
   work.context.log << work.request.title() << ": fitting " << points.size()

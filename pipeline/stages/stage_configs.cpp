@@ -82,16 +82,21 @@ nlohmann::json canonical_predict(const nlohmann::json& config) {
 
 nlohmann::json canonical_stage_config(StageKind stage, const nlohmann::json& config) {
   switch (stage) {
-    case StageKind::settle: return dem::SceneConfig::from_json(config).to_json();
-    case StageKind::flow: return canonical_flow(config);
+    case StageKind::settle:
+      return dem::SceneConfig::from_json(config).to_json();
+    case StageKind::flow:
+      return canonical_flow(config);
     case StageKind::sample: {
       const sample::SampleConfig parsed = config.get<sample::SampleConfig>();
       parsed.validate();
       return parsed;
     }
-    case StageKind::fit: return canonical_fit(config);
-    case StageKind::predict: return canonical_predict(config);
-    case StageKind::report: return config;
+    case StageKind::fit:
+      return canonical_fit(config);
+    case StageKind::predict:
+      return canonical_predict(config);
+    case StageKind::report:
+      return config;
   }
   return config;
 }
@@ -102,7 +107,10 @@ std::vector<db::ExecutionId> select_runs(const db::Catalog& catalog, const std::
   db::run_query(catalog.path(), "bulk", where, db::QueryFormat::kJson, rows);
   const nlohmann::json table = nlohmann::json::parse(rows.str());
   std::set<std::int64_t> matching;
-  for (const nlohmann::json& row : table) matching.insert(row.at("run_id").get<std::int64_t>());
+  for (const nlohmann::json& row : table) {
+    // Only steady rows carry rheology: the others (accelerating, arrested, ...) never feed a fit.
+    if (row.at("status") == "steady") matching.insert(row.at("run_id").get<std::int64_t>());
+  }
   std::vector<db::ExecutionId> selected;
   for (db::ExecutionId id : candidates) {
     if (matching.contains(id.value)) selected.push_back(id);

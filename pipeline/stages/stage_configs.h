@@ -18,9 +18,9 @@ namespace chuteflow::pipeline {
 /// fit::FitInputError) naming the field.
 nlohmann::json canonical_stage_config(StageKind stage, const nlohmann::json& config);
 
-/// The runs among `candidates` whose `bulk` row matches `where` (an SQL expression over the
-/// view's columns, e.g. "theta_deg <= 38"); an empty `where` selects every candidate with a bulk
-/// row. Throws db::QueryRefusedError for a refused expression.
+/// The runs among `candidates` whose `bulk` row is steady and matches `where` (an SQL expression
+/// over the view's columns, e.g. "theta_deg <= 38"); an empty `where` selects every candidate
+/// with a steady bulk row. Throws db::QueryRefusedError for a refused expression.
 std::vector<db::ExecutionId> select_runs(const db::Catalog& catalog, const std::string& where,
                                          const std::vector<db::ExecutionId>& candidates);
 

@@ -21,12 +21,18 @@ namespace {
 
 db::StageOutputs run_body(const StageWork& work) {
   switch (work.request.stage) {
-    case StageKind::settle: return settle_stage(work);
-    case StageKind::flow: return flow_stage(work);
-    case StageKind::sample: return sample_stage(work);
-    case StageKind::fit: return fit_stage(work);
-    case StageKind::predict: return predict_stage(work);
-    case StageKind::report: break;
+    case StageKind::settle:
+      return settle_stage(work);
+    case StageKind::flow:
+      return flow_stage(work);
+    case StageKind::sample:
+      return sample_stage(work);
+    case StageKind::fit:
+      return fit_stage(work);
+    case StageKind::predict:
+      return predict_stage(work);
+    case StageKind::report:
+      break;
   }
   throw InputError("the report is made by `chuteflow report`, not by a stage executable");
 }
@@ -48,8 +54,9 @@ StageReport run_stage(const StageRequest& request, StageContext& context) {
       context.log << request.title() << ": up to date, " << resolution.reason << "\n";
       return report;
     case ResolutionState::kWaiting:
-    case ResolutionState::kBlocked:
       throw InputError(request.title() + ": cannot run yet: " + resolution.reason);
+    case ResolutionState::kBlocked:
+      throw BlockedError(request.title() + ": blocked: " + resolution.reason);
     case ResolutionState::kToRun:
       break;
   }
@@ -60,7 +67,7 @@ StageReport run_stage(const StageRequest& request, StageContext& context) {
           return input.found.catalog->bulk(input.found.execution.id).has_value();
         });
     if (!any_bulk) {
-      throw InputError(request.title() + ": no sampled run with a bulk row matches where \"" +
+      throw InputError(request.title() + ": no steady sampled run matches where \"" +
                        request.config.value("where", "") + "\" (" +
                        std::to_string(resolution.inputs.size()) + " runs selected)");
     }
@@ -68,10 +75,11 @@ StageReport run_stage(const StageRequest& request, StageContext& context) {
   db::Catalog& catalog = context.catalogs.primary();
   db::BeginOptions begin;
   begin.threads = context.threads;
-  if (request.stage == StageKind::settle) begin.scene_hash = catalog.put_scene(resolution.key.config);
+  if (request.stage == StageKind::settle)
+    begin.scene_hash = catalog.put_scene(resolution.key.config);
   report.execution = catalog.begin_execution(resolution.key, begin);
-  context.log << request.title() << ": running as execution " << report.execution.value
-              << " (key " << short_hash(resolution.key_hash) << ")\n";
+  context.log << request.title() << ": running as execution " << report.execution.value << " (key "
+              << short_hash(resolution.key_hash) << ")\n";
   try {
     const db::StageOutputs outputs =
         run_body({request, resolution, report.execution, context, resolver});

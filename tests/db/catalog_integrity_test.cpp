@@ -1,6 +1,7 @@
 // Files that are not (or no longer) catalogs, schema versions, migration, damaged artifacts.
 // Each refusal must name the file and leave its bytes exactly as they were.
 #include "db/catalog.h"
+#include "db/query.h"
 #include "db/schema.h"
 #include "db/sqlite.h"
 
@@ -8,13 +9,16 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <sstream>
 
 namespace chuteflow::db {
 namespace {
 
 namespace fs = std::filesystem;
 using testing::file_hash;
+using testing::sample_bulk;
 using testing::sample_key;
 using testing::sample_outputs;
 using testing::ScratchDirectory;
@@ -139,7 +143,7 @@ TEST(CatalogIntegrity, AVersionOneCatalogIsBackedUpAndMigrated) {
   OpenOptions options;
   options.host = "new-host";
   Catalog catalog = Catalog::open(file, options);
-  EXPECT_EQ(catalog.schema_version(), 2);
+  EXPECT_EQ(catalog.schema_version(), schema::kVersion);
 
   const fs::path backup = schema::backup_path(file, 1);
   EXPECT_EQ(backup, fs::path(file.string() + ".v1.bak"));
@@ -174,6 +178,56 @@ TEST(CatalogIntegrity, AVersionOneCatalogIsBackedUpAndMigrated) {
       catalog.store_artifact("checkpoint", std::as_bytes(std::span(state)));
   catalog.record_checkpoint(id, 1.0, checkpoint);
   EXPECT_EQ(catalog.checkpoints(id).size(), 1u);
+}
+
+TEST(CatalogIntegrity, AVersionTwoCatalogIsMigratedToBulkRowsWithAVerdict) {
+  ScratchDirectory scratch("migrate3");
+  const fs::path file = scratch.path() / "chuteflow.db";
+  {
+    // Version 2: only steady runs had bulk rows, and bulk_result had no verdict.
+    sqlite::Connection connection(file, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, {});
+    connection.exec("PRAGMA journal_mode = WAL");
+    schema::migrate(connection, 2);
+    connection.exec(
+        "INSERT INTO execution (id, stage, key_hash, config_json, input_hashes_json, "
+        "engine_version, status, started_at, ended_at, heartbeat_at, threads, host, pid) VALUES "
+        "(1, 'sample', 'k1', '{}', '[]', '0.1.0', 'done', 1000.0, 1010.0, 1010.0, 1, 'h', 42);"
+        "INSERT INTO bulk_result (execution_id, theta_deg, theta_deg_err, layer_height, "
+        "layer_height_err, e_n, e_n_err, inertial_number, inertial_number_err, phi, phi_err, mu, "
+        "mu_err, n1_over_p, n1_over_p_err, n2_over_p, n2_over_p_err, box_x, box_z, "
+        "particle_count) VALUES (1, 24, 0, 20, 0, 0.5, 0, 0.2, 0.01, 0.56, 0.003, 0.47, 0.002, "
+        "0.01, 0.01, 0.18, 0.01, 10, 10, 2000)");
+  }
+  Catalog catalog = Catalog::open(file);
+  EXPECT_EQ(catalog.schema_version(), 3);
+  ASSERT_TRUE(fs::exists(schema::backup_path(file, 2)));
+  const auto old_row = catalog.bulk(ExecutionId{1});
+  ASSERT_TRUE(old_row.has_value());
+  EXPECT_EQ(old_row->verdict, "");  // written before the column existed
+  EXPECT_EQ(old_row->mu.value, 0.47);
+
+  // A non-steady run now has a row too: its verdict, its scene columns, NULL rheology.
+  const ExecutionId accelerating = catalog.begin_execution(sample_key("sample", 1));
+  StageOutputs outputs;
+  outputs.status = Status::kAccelerating;
+  BulkResult bulk = sample_bulk(38.0);
+  bulk.inertial_number = bulk.phi = bulk.mu = bulk.n1_over_p = bulk.n2_over_p =
+      Measured{std::nan(""), std::nan("")};
+  bulk.verdict = "accelerating";
+  outputs.bulk = bulk;
+  catalog.commit_stage(accelerating, outputs);
+  EXPECT_EQ(catalog.bulk(accelerating)->verdict, "accelerating");
+
+  std::ostringstream rows;
+  run_query(file, "bulk", "", QueryFormat::kJson, rows);
+  const nlohmann::json table = nlohmann::json::parse(rows.str());
+  ASSERT_EQ(table.size(), 2u);
+  EXPECT_EQ(table[0].at("status"), "steady");  // derived from the done execution
+  EXPECT_EQ(table[0].at("mu"), 0.47);
+  EXPECT_EQ(table[1].at("status"), "accelerating");
+  EXPECT_EQ(table[1].at("theta_deg"), 38.0);
+  EXPECT_TRUE(table[1].at("I").is_null());
+  EXPECT_TRUE(table[1].at("mu").is_null());
 }
 
 TEST(CatalogIntegrity, ADamagedArtifactIsDetectedByItsHashAndTheCatalogIsUnchanged) {

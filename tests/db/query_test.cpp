@@ -79,7 +79,7 @@ TEST_F(Query, BulkAsCsvHasTheDocumentedColumnsAndFilters) {
     EXPECT_NE(padded.find(needle), std::string::npos) << column;
   }
   EXPECT_EQ(row,
-            "2,,done,26.0,0.0,21.3,0.04,0.5,0.0,0.41,0.012,0.571,0.003,0.4877,0.002,0.02,"
+            "2,,steady,26.0,0.0,21.3,0.04,0.5,0.0,0.41,0.012,0.571,0.003,0.4877,0.002,0.02,"
             "0.01,0.11,0.008,20.0,20.0,8000");
 }
 
@@ -128,7 +128,7 @@ TEST_F(Query, WhereCannotWriteOrEscapeTheExpression) {
     EXPECT_THROW(query("bulk", where, QueryFormat::kCsv), QueryRefusedError) << where;
   }
   EXPECT_EQ(file_hash(file_), before);
-  EXPECT_NE(query("bulk", "status IN ('done', 'failed') AND (theta_deg < 30)", QueryFormat::kCsv)
+  EXPECT_NE(query("bulk", "status IN ('steady', 'failed') AND (theta_deg < 30)", QueryFormat::kCsv)
                 .find("22.0"),
             std::string::npos);
   EXPECT_NE(query("runs", "message = 'a;b'", QueryFormat::kCsv).find("run_id"), std::string::npos);

@@ -83,17 +83,9 @@ inline Profile sample_profile(const std::string& name, std::size_t bins) {
 }
 
 inline BulkResult sample_bulk(double theta_deg) {
-  return BulkResult{{theta_deg, 0.0},
-                    {21.3, 0.04},
-                    {0.5, 0.0},
-                    {0.41, 0.012},
-                    {0.571, 0.003},
-                    {0.4877, 0.002},
-                    {0.02, 0.01},
-                    {0.11, 0.008},
-                    20.0,
-                    20.0,
-                    8000};
+  return BulkResult{
+      {theta_deg, 0.0}, {21.3, 0.04},  {0.5, 0.0}, {0.41, 0.012}, {0.571, 0.003}, {0.4877, 0.002},
+      {0.02, 0.01},     {0.11, 0.008}, 20.0,       20.0,          8000,           "steady"};
 }
 
 /// Outputs with every record kind filled (artifacts excluded: they need a store).

@@ -24,7 +24,8 @@ add_test(NAME pipeline_slurm_test
 set_tests_properties(pipeline_slurm_test PROPERTIES LABELS slurm TIMEOUT 600 SKIP_RETURN_CODE 77)
 
 # The stage executables end to end (seconds: 200 particles, 20 t0 of flow).
-chuteflow_add_test(pipeline_end_to_end_test SOURCES end_to_end_test.cpp LIBS chuteflow::db)
+chuteflow_add_test(pipeline_end_to_end_test SOURCES end_to_end_test.cpp
+  LIBS chuteflow::db chuteflow::dem)
 target_compile_definitions(pipeline_end_to_end_test PRIVATE
   CHUTEFLOW_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(pipeline_end_to_end_test chuteflow settle flow sample fit predict)

@@ -1,8 +1,13 @@
 // The real stage executables on a tiny workflow and a real catalog file: the first run computes
-// every stage, the second is all up to date; a flow killed with SIGKILL after a checkpoint
-// resumes on the rerun and ends bit for bit equal to an uninterrupted run; a runner stopped with
-// SIGTERM stops its stages before it exits.
+// every stage and lists the angle in the `bulk` view with its verdict, the second is all up to
+// date, editing the angle reruns only that scene's flow and sample; a `chuteflow run` killed with
+// SIGKILL during a flow, after a checkpoint, resumes from it on the rerun and ends bit for bit
+// equal to an uninterrupted run; a runner stopped with SIGTERM stops its stages before it exits;
+// a flow on an unstable settle exits "blocked".
 #include "db/catalog.h"
+#include "db/query.h"
+#include "dem/scene.h"
+#include "dem/version.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -49,27 +54,50 @@ class EndToEnd : public ::testing::Test {
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
 
-  /// Starts `chuteflow run tiny.json --catalog <catalog>` in its own process group.
-  pid_t start_run(const std::string& catalog, const std::string& log) {
-    const std::string command = "cd " + dir_.string() + " && exec " CHUTEFLOW_BIN_DIR
-                                "/chuteflow run tiny.json --catalog " + catalog + " > " + log +
-                                " 2>&1";
+  /// Starts `sh -c "<command> > log 2>&1"` in dir_, in its own process group.
+  pid_t start(const std::string& command_line, const std::string& log) {
+    const std::string command =
+        "cd " + dir_.string() + " && exec " + command_line + " > " + log + " 2>&1";
     posix_spawnattr_t attributes;
     posix_spawnattr_init(&attributes);
     posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETPGROUP);
     posix_spawnattr_setpgroup(&attributes, 0);
     const char* argv[] = {"/bin/sh", "-c", command.c_str(), nullptr};
     pid_t pid = -1;
-    EXPECT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, &attributes, const_cast<char**>(argv), environ), 0);
+    EXPECT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, &attributes, const_cast<char**>(argv), environ),
+              0);
     posix_spawnattr_destroy(&attributes);
     return pid;
   }
 
-  int run(const std::string& catalog, const std::string& log) {
-    const pid_t pid = start_run(catalog, log);
+  /// Starts `chuteflow run <workflow> --catalog <catalog>`.
+  pid_t start_run(const std::string& catalog, const std::string& log,
+                  const std::string& workflow = "tiny.json") {
+    return start(CHUTEFLOW_BIN_DIR "/chuteflow run " + workflow + " --catalog " + catalog, log);
+  }
+
+  static int wait_for(pid_t pid) {
     int status = 0;
     ::waitpid(pid, &status, 0);
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+
+  int run(const std::string& catalog, const std::string& log,
+          const std::string& workflow = "tiny.json") {
+    return wait_for(start_run(catalog, log, workflow));
+  }
+
+  /// The logs of every flow stage of the runs on `catalog`, concatenated.
+  std::string flow_logs(const std::string& catalog) const {
+    std::string all;
+    const auto logs = dir_ / (catalog + ".runs") / "tiny" / "logs";
+    for (const auto& entry : std::filesystem::directory_iterator(logs)) {
+      if (entry.path().filename().string().starts_with("flow-")) {
+        std::ifstream in(entry.path());
+        all += std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      }
+    }
+    return all;
   }
 
   std::string text(const std::string& log) const {
@@ -82,21 +110,50 @@ class EndToEnd : public ::testing::Test {
   std::filesystem::path dir_;
 };
 
-db::Execution done_flow(const db::Catalog& catalog) {
+db::Execution done_flow(const db::Catalog& catalog, double theta_deg) {
   db::ExecutionFilter filter;
   filter.stage = "flow";
   filter.statuses = {db::Status::kDone};
-  const std::vector<db::Execution> flows = catalog.executions(filter);
+  std::vector<db::Execution> flows = catalog.executions(filter);
+  std::erase_if(flows, [&](const db::Execution& flow) {
+    return flow.key.config.value("theta_deg", 0.0) != theta_deg;
+  });
   EXPECT_EQ(flows.size(), 1u);
   return flows.at(0);
+}
+
+nlohmann::json bulk_view(const std::filesystem::path& catalog) {
+  std::ostringstream rows;
+  db::run_query(catalog, "bulk", "", db::QueryFormat::kJson, rows);
+  return nlohmann::json::parse(rows.str());
 }
 
 TEST_F(EndToEnd, SecondRunIsUpToDateAndAKilledFlowResumesBitForBit) {
   ASSERT_EQ(run("a.db", "a1.log"), 0) << text("a1.log");
   EXPECT_THAT(text("a1.log"), HasSubstr("finished  sample theta_deg=24"));
+  // The angle is in the bulk view whatever its verdict (20 t0 is short: often not yet steady);
+  // only a steady row carries rheology.
+  const nlohmann::json rows = bulk_view(dir_ / "a.db");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].at("theta_deg"), 24.0);
+  EXPECT_THAT((std::vector<std::string>{"steady", "accelerating", "decelerating", "arrested"}),
+              ::testing::Contains(rows[0].at("status").get<std::string>()));
+  EXPECT_EQ(rows[0].at("status") == "steady", !rows[0].at("I").is_null()) << rows.dump();
   ASSERT_EQ(run("a.db", "a2.log"), 0) << text("a2.log");
   EXPECT_THAT(text("a2.log"), HasSubstr("everything is up to date"));
   EXPECT_THAT(text("a2.log"), ::testing::Not(HasSubstr("started")));
+
+  // Editing the angle reruns that scene's flow and sample only: the settled bed is shared.
+  std::string edited = kTinyWorkflow;
+  edited.replace(edited.find("[24]"), 4, "[25]");
+  std::ofstream(dir_ / "tiny25.json") << edited;
+  ASSERT_EQ(run("a.db", "a3.log", "tiny25.json"), 0) << text("a3.log");
+  EXPECT_THAT(text("a3.log"), HasSubstr("[up to date] settle"));
+  EXPECT_THAT(text("a3.log"), HasSubstr("started   flow theta_deg=25"));
+  EXPECT_THAT(text("a3.log"), HasSubstr("started   sample theta_deg=25"));
+  EXPECT_THAT(text("a3.log"), ::testing::Not(HasSubstr("started   settle")));
+  EXPECT_THAT(text("a3.log"), ::testing::Not(HasSubstr("theta_deg=24")));
+  EXPECT_EQ(bulk_view(dir_ / "a.db").size(), 2u);
 
   // The same workflow on a second catalog, killed once the flow has written a checkpoint.
   const pid_t pid = start_run("b.db", "b1.log");
@@ -124,11 +181,12 @@ TEST_F(EndToEnd, SecondRunIsUpToDateAndAKilledFlowResumesBitForBit) {
 
   ASSERT_EQ(run("b.db", "b2.log"), 0) << text("b2.log");
   EXPECT_THAT(text("b2.log"), HasSubstr("resumes from its last checkpoint"));
+  EXPECT_THAT(flow_logs("b.db"), HasSubstr("resuming from the checkpoint at t = "));
 
   const db::Catalog a = db::Catalog::open(dir_ / "a.db");
   const db::Catalog b = db::Catalog::open(dir_ / "b.db");
-  const db::Execution flow_a = done_flow(a);
-  const db::Execution flow_b = done_flow(b);
+  const db::Execution flow_a = done_flow(a, 24.0);
+  const db::Execution flow_b = done_flow(b, 24.0);
   EXPECT_EQ(flow_a.key_hash, flow_b.key_hash);
   // Bitwise: the artifacts have the same content hashes and the series are equal double by
   // double (operator== compares exactly).
@@ -177,6 +235,25 @@ TEST_F(EndToEnd, ATerminatedRunnerStopsItsStagesAndTheRerunCompletes) {
   EXPECT_THAT(text("c2.log"), HasSubstr("finished  sample theta_deg=24"));
 }
 
+TEST_F(EndToEnd, AFlowOnAnUnstableSettleExitsBlockedAndWritesNothing) {
+  // A settle recorded unstable under the key the flow executable resolves its input to.
+  db::ExecutionKey key;
+  key.stage = "settle";
+  key.config = dem::SceneConfig{}.to_json();
+  key.engine_version = std::string(dem::engine_version());
+  {
+    db::Catalog catalog = db::Catalog::open(dir_ / "u.db");
+    const db::ExecutionId id = catalog.begin_execution(key);
+    catalog.mark_failed(id, db::Status::kUnstable, "an overlap of 0.1006 d");
+  }
+  const int code =
+      wait_for(start(CHUTEFLOW_BIN_DIR "/flow --catalog u.db --settled 1 --theta 24", "u.log"));
+  EXPECT_EQ(code, 3) << text("u.log");  // kExitBlocked: neither bad input (2) nor a failure (1)
+  EXPECT_THAT(text("u.log"), HasSubstr("blocked: input settle"));
+  EXPECT_THAT(text("u.log"), HasSubstr("ended unstable: an overlap of 0.1006 d"));
+  const db::Catalog catalog = db::Catalog::open(dir_ / "u.db");
+  EXPECT_EQ(catalog.executions().size(), 1u);
+}
 
 }  // namespace
 }  // namespace chuteflow

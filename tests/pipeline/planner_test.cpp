@@ -5,6 +5,7 @@
 #include "pipeline/plan.h"
 #include "pipeline/resolve.h"
 #include "pipeline/runner.h"
+#include "pipeline/stages/stage_configs.h"
 #include "pipeline/workflow.h"
 
 #include "db/catalog.h"
@@ -20,7 +21,9 @@ namespace {
 
 using ::testing::HasSubstr;
 
-nlohmann::json identity_config(StageKind, const nlohmann::json& config) { return config; }
+nlohmann::json identity_config(StageKind, const nlohmann::json& config) {
+  return config;
+}
 
 std::vector<db::ExecutionId> all_runs(const db::Catalog&, const std::string&,
                                       const std::vector<db::ExecutionId>& candidates) {
@@ -50,7 +53,8 @@ class PlannerTest : public ::testing::Test {
   void TearDown() override {
     catalog_.reset();
     std::filesystem::remove_all(path_.string() + ".store");
-    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path_.string() + suffix);
+    for (const char* suffix : {"", "-wal", "-shm"})
+      std::filesystem::remove(path_.string() + suffix);
   }
 
   std::vector<Resolution> resolve(const Plan& plan, const std::string& engine = "1.0") {
@@ -71,7 +75,8 @@ class PlannerTest : public ::testing::Test {
       db::StageOutputs outputs;
       const std::string bytes = "artifact of " + r.key_hash;
       outputs.artifacts.push_back(
-          {"out", catalog_->store_artifact("state", std::as_bytes(std::span(bytes.data(), bytes.size())))});
+          {"out", catalog_->store_artifact("state",
+                                           std::as_bytes(std::span(bytes.data(), bytes.size())))});
       catalog_->commit_stage(id, outputs);
       ran.push_back(node.request.title());
     }
@@ -136,8 +141,8 @@ TEST_F(PlannerTest, OneParameterChangeRerunsOnlyItsDependentsAndSaysWhy) {
   EXPECT_THAT(out.str(), HasSubstr(" -> 31)"));
   const std::vector<std::string> ran = run_fake(plan);
   // The new flow, its sample, and the fit over the runs (one of its inputs changed).
-  EXPECT_EQ(ran, (std::vector<std::string>{"flow theta_deg=31", "sample theta_deg=31",
-                                            "fit all/mk"}));
+  EXPECT_EQ(ran,
+            (std::vector<std::string>{"flow theta_deg=31", "sample theta_deg=31", "fit all/mk"}));
 }
 
 TEST_F(PlannerTest, RefitWithAnotherModelRunsNoSimulationAndSaysSo) {
@@ -149,7 +154,8 @@ TEST_F(PlannerTest, RefitWithAnotherModelRunsNoSimulationAndSaysSo) {
   print_plan(out, plan, resolve(plan));
   EXPECT_THAT(out.str(), HasSubstr("[run]        fit all/jfp: key "));
   EXPECT_THAT(out.str(), HasSubstr("[up to date] fit all/mk"));
-  EXPECT_THAT(out.str(), HasSubstr("no simulation runs: fit, predict and report read the catalog only"));
+  EXPECT_THAT(out.str(),
+              HasSubstr("no simulation runs: fit, predict and report read the catalog only"));
   EXPECT_EQ(run_fake(plan), std::vector<std::string>{"fit all/jfp"});
 }
 
@@ -171,7 +177,7 @@ TEST_F(PlannerTest, AFailedExecutionIsRerun) {
   EXPECT_THAT(again[0].reason, HasSubstr("ended failed (boom)"));
 }
 
-TEST_F(PlannerTest, UnstableFlowIsRecordedAndBlocksOnlyItsSample) {
+TEST_F(PlannerTest, UnstableFlowIsRecordedAndItsSampleStillRunsToListTheAngle) {
   const Plan plan = build_plan(parse_workflow(workflow_json(), "w"));
   run_fake(Plan{{plan.nodes[0]}});  // the settle
   const auto resolutions = resolve(plan);
@@ -179,10 +185,54 @@ TEST_F(PlannerTest, UnstableFlowIsRecordedAndBlocksOnlyItsSample) {
   catalog_->mark_failed(id, db::Status::kUnstable, "overlap above 0.1 d");
   const auto after = resolve(plan);
   EXPECT_EQ(after[1].state, ResolutionState::kRecorded);
-  EXPECT_EQ(after[2].state, ResolutionState::kBlocked);  // its sample
-  EXPECT_THAT(after[2].reason, HasSubstr("unstable: overlap above 0.1 d"));
-  // The fit leaves the blocked run out and waits on the other two.
+  EXPECT_THAT(after[1].reason, HasSubstr("unstable: overlap above 0.1 d"));
+  // Its sample runs on the unstable flow, to record the angle as `unstable` in the bulk view.
+  EXPECT_EQ(after[2].state, ResolutionState::kToRun);
+  ASSERT_EQ(after[2].inputs.size(), 1u);
+  EXPECT_EQ(after[2].inputs[0].found.execution.id, id);
+  // The fit waits on the other two samples.
   EXPECT_EQ(after.back().state, ResolutionState::kWaiting);
+}
+
+TEST_F(PlannerTest, UnstableSettleBlocksItsFlowsAndTheirSamples) {
+  const Plan plan = build_plan(parse_workflow(workflow_json(), "w"));
+  const auto resolutions = resolve(plan);
+  const db::ExecutionId id = catalog_->begin_execution(resolutions[0].key);
+  catalog_->mark_failed(id, db::Status::kUnstable, "overlap above 0.1 d");
+  const auto after = resolve(plan);
+  EXPECT_EQ(after[0].state, ResolutionState::kRecorded);
+  EXPECT_EQ(after[1].state, ResolutionState::kBlocked);  // a flow needs a done settle
+  EXPECT_THAT(after[1].reason, HasSubstr("ended unstable: overlap above 0.1 d"));
+  EXPECT_EQ(after[2].state, ResolutionState::kBlocked);  // its sample: the input is blocked
+  EXPECT_THAT(after[2].reason, HasSubstr("is blocked"));
+}
+
+TEST(ThreadSplit, JobsShareTheCoresAndNeverGetMoreThreadsThanIdleCores) {
+  EXPECT_EQ(threads_per_job(16, 2), 8);
+  EXPECT_EQ(threads_per_job(2, 1), 2);
+  EXPECT_EQ(threads_per_job(2, 4), 1);        // at least one thread each
+  EXPECT_EQ(threads_per_job(16, 2, 4.0), 6);  // 12 idle cores for 2 jobs
+  EXPECT_EQ(threads_per_job(2, 1, 19.0), 1);  // an overloaded host: one thread, no spinning
+  EXPECT_EQ(threads_per_job(2, 1, 0.3), 2);   // 1.7 idle cores round to 2: an idle host
+  EXPECT_EQ(threads_per_job(2, 1, 0.6), 1);   // 1.4 round to 1
+}
+
+// The real flow identity: the thread count and the checkpoint interval do not change a result
+// (the engine is bitwise identical for any thread count; a resumed run equals an uninterrupted
+// one), so neither may make a flow stale.
+TEST(StageIdentity, FlowThreadsAndCheckpointIntervalDoNotEnterTheKey) {
+  const nlohmann::json one = {
+      {"theta_deg", 26}, {"duration", 5}, {"threads", 1}, {"checkpoint_interval", 1}};
+  nlohmann::json other = one;
+  other["threads"] = 8;
+  other["checkpoint_interval"] = 2.5;
+  const nlohmann::json canonical = canonical_stage_config(StageKind::flow, one);
+  EXPECT_EQ(canonical, canonical_stage_config(StageKind::flow, other));
+  EXPECT_FALSE(canonical.contains("threads"));
+  EXPECT_FALSE(canonical.contains("checkpoint_interval"));
+  nlohmann::json steeper = one;
+  steeper["theta_deg"] = 27;
+  EXPECT_NE(canonical, canonical_stage_config(StageKind::flow, steeper));
 }
 
 }  // namespace
