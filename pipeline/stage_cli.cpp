@@ -144,9 +144,21 @@ FoundExecution require(const CatalogStack& catalogs, const std::string& referenc
     throw InputError(option + " " + reference + ": execution is a " + found->execution.key.stage +
                      ", not a " + std::string(stage_name(stage)));
   }
-  if (found->execution.status != db::Status::kDone) {
+  const db::Status status = found->execution.status;
+  // A sample records an unstable flow's angle; anything else needs a done input.
+  const bool usable =
+      status == db::Status::kDone || (stage == StageKind::flow && status == db::Status::kUnstable);
+  if (!usable && has_result(status)) {
+    // A recorded outcome upstream (e.g. an unstable settle): blocked, not bad input.
+    throw BlockedError(option + " " + reference + ": blocked: input " +
+                       std::string(stage_name(stage)) + " (execution " +
+                       std::to_string(found->execution.id.value) + ") ended " +
+                       std::string(db::to_string(status)) +
+                       (found->execution.message.empty() ? "" : ": " + found->execution.message));
+  }
+  if (!usable) {
     throw InputError(option + " " + reference + ": execution ended " +
-                     std::string(db::to_string(found->execution.status)) + ", not done");
+                     std::string(db::to_string(status)) + ", not done");
   }
   return *found;
 }

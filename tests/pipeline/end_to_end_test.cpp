@@ -136,7 +136,9 @@ TEST_F(EndToEnd, SecondRunIsUpToDateAndAKilledFlowResumesBitForBit) {
   const nlohmann::json rows = bulk_view(dir_ / "a.db");
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_EQ(rows[0].at("theta_deg"), 24.0);
-  EXPECT_THAT((std::vector<std::string>{"steady", "accelerating", "decelerating", "arrested"}),
+  // (A 5d layer is often too thin for a bulk slab: "no bulk region".)
+  EXPECT_THAT((std::vector<std::string>{"steady", "accelerating", "decelerating", "arrested",
+                                        "no bulk region"}),
               ::testing::Contains(rows[0].at("status").get<std::string>()));
   EXPECT_EQ(rows[0].at("status") == "steady", !rows[0].at("I").is_null()) << rows.dump();
   ASSERT_EQ(run("a.db", "a2.log"), 0) << text("a2.log");
