@@ -40,7 +40,13 @@ def main(paths):
               f"[{min(steal):.1f} - {max(steal):.1f}]; load {min(load):.2f} - {max(load):.2f}")
     for code in sorted({c for c, _ in groups}):
         if (code, 1) in medians and (code, 2) in medians:
-            print(f"  {code}: 2 procs / 1 proc = {medians[(code, 2)] / medians[(code, 1)]:.2f}")
+            # On a loaded host the wall-clock ratio measures the CPU share; 2 x the ratio of the
+            # rates per CPU-second is the speedup two free cores would give, if the work per
+            # CPU-second stays what it was (waiting that burns CPU lowers it, sleeping does not).
+            print(f"  {code}: 2 procs / 1 proc = {medians[(code, 2)] / medians[(code, 1)]:.2f} "
+                  "(wall clock); per CPU-second "
+                  f"{cpu_medians[(code, 2)] / cpu_medians[(code, 1)]:.2f}, i.e. "
+                  f"{2 * cpu_medians[(code, 2)] / cpu_medians[(code, 1)]:.2f}x on two free cores")
     if ("chuteflow", 1) in medians and ("liggghts", 1) in medians:
         # One thread holds at most one core, so its CPU seconds are the time it really ran: the
         # wall time it would take on an idle host, whatever share a loaded host gave it.
