@@ -29,7 +29,7 @@ add_library(chuteflow_pipeline STATIC
 add_library(chuteflow::pipeline ALIAS chuteflow_pipeline)
 target_link_libraries(chuteflow_pipeline
   PUBLIC chuteflow::options chuteflow::dem chuteflow::db chuteflow::fit chuteflow::sample
-         chuteflow::report
+         chuteflow::report chuteflow::accuracy
          nlohmann_json::nlohmann_json
   PRIVATE Threads::Threads CLI11::CLI11)
 

@@ -23,17 +23,19 @@
 
 namespace chuteflow::pipeline::accuracy {
 
-/// Measured in the study of 2026-12-13 (docs/accuracy.md): reduced scene, 6d x 6d, h ~ 10d,
-/// theta = 25 deg, E = 1e6 Pa, fixed window [67, 100] t0. dt_fraction 0.08 stayed within error
-/// but 0.04 did not (I at 5 sigma, single realisations): capped at 0.04 until repeats decide it.
-inline constexpr double kMaxAccurateDtFraction = 0.04;
+/// Measured in the steady-state study of 2026-12-13 (docs/accuracy.md): reduced scene, 6d x 6d,
+/// h ~ 10d, theta = 25 deg, E = 1e6 Pa, each variant compared in its own steady window with the
+/// reference's. dt = t_c/25 and t_c/12.5 kept I, phi, mu, N1/P, N2/P within z <= 1.9 (one
+/// realisation each; t_c/12.5 with a rough 2-block error bar); the stability cap below is lower.
+inline constexpr double kMaxAccurateDtFraction = 0.08;
 /// dt_fail / t_c, the smallest over E = 1e5 ... 1e8 Pa (docs/stability.md).
 /// E = 1e5 Pa failed at 0.2 t_c, 1e6 and 1e7 Pa at 0.3 t_c.
 inline constexpr double kSmallestFailingDtFraction = 0.2;
 inline constexpr double kStabilitySafety = 0.25;
-/// 3e5 Pa moved I by 3.6 sigma and 1e5 Pa hit the 0.1 d overlap stop; 3e6 Pa matched 1e6 Pa.
+/// 3e5 Pa found no steady state in 400 t0 (decelerating) and 1e5 Pa hit the 0.1 d overlap stop;
+/// 3e6 Pa gave I 10 % lower (z = 2.8, one realisation: unresolved, so no softer default).
 inline constexpr double kMinAccurateYoungModulus = 1.0e6 / 12.84;  // 1e6 Pa, d = 1 mm
-/// 8d and 10d bases matched 6d within error (z <= 0.85).
+/// An 8d base matched 6d within error (z <= 1.7).
 inline constexpr double kMinAccurateBox = 6.0;
 inline constexpr double kReferenceWindow = 143.0;  // sqrt(d/g): steady window of the 300 t0 run
 inline constexpr double kReferenceRelativeErrorI = 0.024;  // block error of I / I over it

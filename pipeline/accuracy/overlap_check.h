@@ -10,6 +10,7 @@
 //   E_min = 2 (1 - nu^2) (3/2) P / f^{3/2}.
 #pragma once
 
+#include "dem/scene.h"
 #include "pipeline/sample/time_series.h"
 
 #include <cstdint>
@@ -34,5 +35,18 @@ std::optional<std::string> overlap_warning(const sample::TimeSeries& series,
                                            double young_modulus, double poisson_ratio,
                                            double layer_height, double theta_rad,
                                            const OverlapCheck& check = {});
+
+/// Time steps at or below this fraction of t_c are far inside the stable range (the scan of
+/// docs/stability.md found the first failures at 0.2-0.3 t_c for every stiffness).
+inline constexpr double kSafeDtFraction = 0.05;
+
+/// The engine's UnstableError message with its cause named. When the overlap limit tripped at a
+/// safe time step, the cause is the stiffness, not dt: the message then says how large the
+/// overlap was (in % of d) and the modulus that would keep it at the warning level, or at half
+/// the limit that tripped if lower (impact overlaps scale as E^(-2/5), so E (delta / aim)^(5/2)),
+/// in the scene's Pa and m g/d^2, and that
+/// a lower insertion height or a thinner layer also helps. Any other message is returned as is.
+std::string explain_instability(const std::string& engine_message, const dem::SceneConfig& scene,
+                                double dt, const OverlapCheck& check = {});
 
 }  // namespace chuteflow::pipeline::accuracy

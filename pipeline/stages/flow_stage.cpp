@@ -3,20 +3,28 @@
 // checkpoint_interval a checkpoint artifact holds the engine state and everything accumulated so
 // far; a rerun after a kill resumes from the last one, and since the engine continues bit for
 // bit, the outputs equal those of an uninterrupted run.
+#include "pipeline/accuracy/convergence.h"
+#include "pipeline/accuracy/overlap_check.h"
 #include "pipeline/errors.h"
 #include "pipeline/progress.h"
+#include "pipeline/report/vtk_writer.h"
 #include "pipeline/sample/profile_codec.h"
 #include "pipeline/stages/stage_configs.h"
 #include "pipeline/stages/stage_runner.h"
 
 #include "dem/drivers/flow.h"
+#include "dem/errors.h"
 #include "dem/measure/profile_kernel.h"
 #include "dem/serialization.h"
 
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
 #include <optional>
 
 namespace chuteflow::pipeline {
@@ -93,7 +101,8 @@ db::TimeSeries to_time_series(const std::vector<dem::TimeSeriesSample>& samples)
   db::TimeSeries series{"flow", {}};
   auto column = [&](const std::string& name, auto member) {
     db::SeriesColumn c{name, {}};
-    for (const dem::TimeSeriesSample& s : samples) c.values.push_back(static_cast<double>(s.*member));
+    for (const dem::TimeSeriesSample& s : samples)
+      c.values.push_back(static_cast<double>(s.*member));
     series.columns.push_back(std::move(c));
   };
   column("t", &dem::TimeSeriesSample::time);
@@ -107,14 +116,49 @@ db::TimeSeries to_time_series(const std::vector<dem::TimeSeriesSample>& samples)
   return series;
 }
 
+double settled_scalar(const FoundExecution& settled, const std::string& name) {
+  for (const db::NamedValue& value : settled.catalog->scalars(settled.execution.id)) {
+    if (value.name == name) return value.measured.value;
+  }
+  return std::nan("");
+}
+
+/// The stop rule of "target_error_I", with the sample stage's default rules and the settled bed,
+/// so that a later `sample` with the default config finds the same steady window.
+accuracy::ConvergenceMonitor stop_monitor(const StopSettings& stop, const FoundExecution& settled) {
+  sample::SampleConfig config;
+  const double height = settled_scalar(settled, "layer_height");
+  const double phi = settled_scalar(settled, "bulk_solids_fraction");
+  config.settled_height = height > 0.0 ? height : std::nan("");
+  config.settled_phi = phi > 0.0 && phi < 1.0 ? phi : std::nan("");
+  accuracy::ConvergenceTarget target;
+  target.relative_error = stop.target_error_I;
+  return accuracy::ConvergenceMonitor(target, config);
+}
+
+/// Where the run's VTK snapshots go: FOLDER/<first 12 hex of the run key>, a relative FOLDER
+/// taken from the catalog's folder.
+std::filesystem::path vtk_folder(const VtkSettings& vtk, const db::Catalog& catalog,
+                                 const std::string& key_hash) {
+  std::filesystem::path folder = vtk.folder;
+  if (folder.is_relative()) folder = catalog.path().parent_path() / folder;
+  return std::filesystem::absolute(folder / key_hash.substr(0, 12));
+}
+
 }  // namespace
 
 db::StageOutputs flow_stage(const StageWork& work) {
-  nlohmann::json engine_config = work.request.config;
-  engine_config.erase("measure");
-  dem::FlowConfig config = dem::FlowConfig::from_json(engine_config);
+  dem::FlowConfig config = dem::FlowConfig::from_json(engine_flow_config(work.request.config));
   config.threads = work.context.threads;
   const MeasureSettings measure = MeasureSettings::from_json(work.request.config);
+  const VtkSettings vtk = VtkSettings::from_json(work.request.config);
+  const StopSettings stop = StopSettings::from_json(work.request.config);
+  if (vtk.interval > 0.0) {
+    // Snapshot times are whole steps, round(interval / dt) apart, so the k-th one lies up to
+    // k dt / 2 after k interval: half an interval of slack keeps the one at `end`.
+    const double end = vtk.end > 0.0 ? vtk.end : config.duration;
+    config.snapshot = {vtk.start, end + 0.5 * vtk.interval, vtk.interval};
+  }
   db::Catalog& catalog = work.context.catalogs.primary();
 
   const FoundExecution& settled = work.resolution.inputs.at(0).found;
@@ -130,10 +174,25 @@ db::StageOutputs flow_stage(const StageWork& work) {
     auto [resumed, saved] = decode_checkpoint(catalog.read_artifact(resume->artifact.hash));
     state = std::move(resumed);
     record = std::move(saved);
-    work.context.log << work.request.title() << ": resuming from the checkpoint at t = "
-                     << resume->time << "\n";
+    work.context.log << work.request.title()
+                     << ": resuming from the checkpoint at t = " << resume->time << "\n";
   }
   const double start_time = state.phase == dem::Phase::kFlowing ? state.time() : 0.0;
+  std::unique_ptr<report::VtkSnapshotSeries> snapshots;
+  if (vtk.interval > 0.0) {
+    snapshots = std::make_unique<report::VtkSnapshotSeries>(
+        vtk_folder(vtk, catalog, work.resolution.key_hash), "flow");
+    if (start_time > 0.0) snapshots->keep_until(start_time);
+    work.context.log << work.request.title() << ": VTK snapshots every " << vtk.interval << " in "
+                     << snapshots->index_path().parent_path().string() << "\n";
+  }
+  // The stop rule watches the time series as the sample stage reads it.
+  std::optional<accuracy::ConvergenceMonitor> monitor;
+  accuracy::FlowRecording watched;
+  if (stop.target_error_I > 0.0) {
+    monitor.emplace(stop_monitor(stop, settled));
+    for (const dem::TimeSeriesSample& sample : record.samples) watched.add(sample);
+  }
   const std::int64_t start_step = state.phase == dem::Phase::kFlowing ? state.step : 0;
 
   ProgressOptions progress_options;
@@ -158,18 +217,33 @@ db::StageOutputs flow_stage(const StageWork& work) {
   callbacks.on_sample = [&](const dem::TimeSeriesSample& sample) {
     flush_checkpoint(sample.time);
     record.samples.push_back(sample);
+    if (monitor) watched.add(sample);
   };
   callbacks.on_frame = [&](const dem::ParticleFrame& frame) {
     flush_checkpoint(frame.time);
     record.frames.push_back(dem::measure::measure_profile(frame, bins));
+    if (monitor) monitor->check(watched.series, record.frames, frame.time);
   };
+  if (snapshots) {
+    callbacks.on_snapshot = [&](const dem::ParticleFrame& frame) { snapshots->write(frame); };
+  }
+  if (monitor) callbacks.stop_requested = [&] { return monitor->reached(); };
   callbacks.on_checkpoint = [&](const dem::State& checkpoint) { pending = checkpoint; };
   callbacks.on_progress = [&](const dem::Progress& p) { progress.update(p.time, p.step); };
 
   const auto start = std::chrono::steady_clock::now();
-  const dem::State final_state = dem::flow(std::move(state), config, callbacks);
+  const dem::SceneConfig scene = state.scene;
+  const double dt = state.dt;
+  const dem::State final_state = [&] {
+    try {
+      return dem::flow(std::move(state), config, callbacks);
+    } catch (const dem::UnstableError& error) {
+      throw dem::UnstableError(accuracy::explain_instability(error.what(), scene, dt));
+    }
+  }();
   progress.finish(final_state.time(), final_state.step);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   db::StageOutputs outputs;
   outputs.wall_time = wall;
@@ -180,15 +254,32 @@ db::StageOutputs flow_stage(const StageWork& work) {
   outputs.artifacts.push_back(
       {"final_state", catalog.store_artifact("state", dem::serialize(final_state))});
   outputs.artifacts.push_back(
-      {"profile_frames", catalog.store_artifact(
-                             "profile_frames",
-                             as_std_bytes(sample::encode_profile_frames(record.frames)))});
+      {"profile_frames",
+       catalog.store_artifact("profile_frames",
+                              as_std_bytes(sample::encode_profile_frames(record.frames)))});
   outputs.time_series.push_back(to_time_series(record.samples));
   outputs.scalars = {
       {"steps", {static_cast<double>(final_state.step), 0.0}},
       {"large_overlap_warnings", {static_cast<double>(final_state.large_overlap_warnings), 0.0}},
       {"neighbor_rebuilds", {static_cast<double>(final_state.neighbor_rebuilds), 0.0}},
   };
+  if (monitor) {
+    outputs.scalars.push_back({"target_error_I", {stop.target_error_I, 0.0}});
+    outputs.scalars.push_back({"stopped_at_target", {monitor->reached() ? 1.0 : 0.0, 0.0}});
+    outputs.scalars.push_back({"stop_time", {final_state.time(), 0.0}});
+    work.context.log << work.request.title()
+                     << (monitor->reached() ? ": target error of I reached at t = "
+                                            : ": target error of I not reached by t = ")
+                     << final_state.time() << "\n";
+  }
+  if (snapshots) {
+    std::ifstream index(snapshots->index_path(), std::ios::binary);
+    const std::string text((std::istreambuf_iterator<char>(index)),
+                           std::istreambuf_iterator<char>());
+    std::vector<std::byte> bytes(text.size());
+    if (!text.empty()) std::memcpy(bytes.data(), text.data(), text.size());
+    outputs.artifacts.push_back({"vtk_series", catalog.store_artifact("vtk_series", bytes)});
+  }
   return outputs;
 }
 

@@ -33,17 +33,65 @@ nlohmann::json MeasureSettings::to_json() const {
   return {{"bin_width", bin_width}, {"height", height}};
 }
 
+VtkSettings VtkSettings::from_json(const nlohmann::json& config) {
+  VtkSettings settings;
+  if (!config.contains("vtk")) return settings;
+  try {
+    JsonFields fields(config.at("vtk"), "flow.vtk");
+    settings.interval = fields.number("interval", settings.interval, 0.0, 1.0e6);
+    settings.start = fields.number("start", settings.start, 0.0, 1.0e9);
+    settings.end = fields.number("end", settings.end, 0.0, 1.0e9);
+    settings.folder = fields.string("folder", settings.folder);
+    fields.reject_unknown();
+    if (settings.end > 0.0 && settings.end < settings.start) {
+      throw_field_error("flow.vtk.end", settings.end, "must be 0 (to the end) or >= flow.vtk.start");
+    }
+    if (settings.folder.empty()) throw_field_error("flow.vtk.folder", "", "must not be empty");
+  } catch (const WorkflowError& error) {
+    throw InputError(error.what());
+  }
+  return settings;
+}
+
+nlohmann::json VtkSettings::to_json() const {
+  return {{"interval", interval}, {"start", start}, {"end", end}, {"folder", folder}};
+}
+
+StopSettings StopSettings::from_json(const nlohmann::json& config) {
+  StopSettings settings;
+  if (!config.contains("target_error_I")) return settings;
+  const nlohmann::json& value = config.at("target_error_I");
+  if (!value.is_number() || value.get<double>() < 0.0 || value.get<double>() >= 1.0) {
+    throw InputError("flow.target_error_I = " + value.dump() +
+                     ": must be a number with 0 <= e < 1 (0: no early stop)");
+  }
+  settings.target_error_I = value.get<double>();
+  return settings;
+}
+
+nlohmann::json engine_flow_config(const nlohmann::json& config) {
+  nlohmann::json engine = config;
+  for (const char* key : {"measure", "vtk", "target_error_I"}) engine.erase(key);
+  return engine;
+}
+
 namespace {
 
 nlohmann::json canonical_flow(const nlohmann::json& config) {
-  nlohmann::json engine = config;
-  engine.erase("measure");
-  nlohmann::json canonical = dem::FlowConfig::from_json(engine).to_json();
+  nlohmann::json canonical = dem::FlowConfig::from_json(engine_flow_config(config)).to_json();
   // Neither changes a result: the engine is bitwise identical for any thread count and a resumed
   // run equals an uninterrupted one.
   canonical.erase("threads");
   canonical.erase("checkpoint_interval");
   canonical["measure"] = MeasureSettings::from_json(config).to_json();
+  // Both change what the run records (snapshot files; where the flow ends). Absent when off, so
+  // the keys of runs made before they existed stay the same.
+  if (const VtkSettings vtk = VtkSettings::from_json(config); vtk.interval > 0.0) {
+    canonical["vtk"] = vtk.to_json();
+  }
+  if (const StopSettings stop = StopSettings::from_json(config); stop.target_error_I > 0.0) {
+    canonical["target_error_I"] = stop.target_error_I;
+  }
   return canonical;
 }
 

@@ -4,3 +4,8 @@
 chuteflow_add_test(pipeline_stability_test
   SOURCES stability_test.cpp convergence_test.cpp numerics_test.cpp
   LIBS chuteflow::accuracy)
+# The flow stage's options (VTK snapshots, target_error_I) and its soft-grain message, on a real
+# catalog file (a 180-particle bed, 20 t0 flows: seconds).
+chuteflow_add_test(pipeline_flow_stage_test
+  SOURCES flow_stage_test.cpp
+  LIBS chuteflow::pipeline chuteflow::db)

@@ -26,6 +26,9 @@ TEST(Convergence, StopsEarlyOnceTheBlockErrorOfIIsBelowTheTarget) {
   target.relative_error = 0.10;
   target.check_interval = 5.0;
   target.first_check = 30.0;
+  // The stop is tested, not the statistics: with the default of 5 blocks this thin bed was still
+  // short of them when its KE trend turned it `accelerating` again (measured, 100 t0).
+  target.min_blocks = 2;
   const ConvergedFlow run =
       run_flow_to_target(small_bed().state, flow_at(25.0, 100.0), target, config_for(small_bed()),
                          default_bins(small_bed().layer_height));
@@ -33,8 +36,11 @@ TEST(Convergence, StopsEarlyOnceTheBlockErrorOfIIsBelowTheTarget) {
                            << ", I error " << run.result.bulk_averages.inertial_number.error;
   EXPECT_LT(run.stop_time, 100.0);
   EXPECT_GE(run.stop_time, target.first_check);
-  EXPECT_TRUE(meets_target(run.result, target.relative_error));
+  EXPECT_TRUE(meets_target(run.result, target.relative_error, target.min_blocks));
   EXPECT_GE(run.analyses, 1);
+  // The engine stopped at the frame that met the target and returned that step's state.
+  EXPECT_NEAR(run.end_state.time(), run.stop_time, 1e-9);
+  EXPECT_EQ(run.end_state.phase, dem::Phase::kFlowing);
 }
 
 TEST(Convergence, RunsToTheEndWhenTheTargetIsOutOfReach) {
@@ -49,6 +55,21 @@ TEST(Convergence, RunsToTheEndWhenTheTargetIsOutOfReach) {
   EXPECT_FALSE(run.reached);
   EXPECT_GT(run.stop_time, 30.0 - 0.5);
   EXPECT_FALSE(meets_target(run.result, target.relative_error));
+}
+
+TEST(Convergence, AnErrorBarFromTooFewBlocksDoesNotMeetTheTarget) {
+  // The study's E = 3e5 Pa run, first analysis that looked done: I = 0.277 +- 0.0004 from 2 blocks
+  // (the reference's 5 blocks gave +- 2.3 %). Such an error bar is itself uncertain by ~70 %.
+  sample::SampleResult result;
+  result.steady.verdict = sample::FlowVerdict::steady;
+  result.rheology_valid = true;
+  result.bulk_averages.inertial_number = {0.277, 0.0004};
+  result.block_count = 2;
+  EXPECT_FALSE(meets_target(result, 0.03));
+  result.block_count = 5;
+  EXPECT_TRUE(meets_target(result, 0.03));
+  result.steady.verdict = sample::FlowVerdict::accelerating;
+  EXPECT_FALSE(meets_target(result, 0.03));
 }
 
 TEST(Convergence, RejectsANonPositiveTarget) {
