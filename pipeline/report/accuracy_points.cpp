@@ -32,7 +32,8 @@ std::vector<AccuracyPoint> read_accuracy_points(const std::filesystem::path& pat
       throw ReportIoError(path.string() + ": every point needs a string \"quantity\"");
     }
     points.push_back({row.at("quantity").get<std::string>(), row.value("configuration", ""),
-                      number_or_missing(row, "cost_s"), number_or_missing(row, "relative_error")});
+                      number_or_missing(row, "cost_s"), number_or_missing(row, "relative_error"),
+                      number_or_missing(row, "z")});
   }
   return points;
 }

@@ -1,6 +1,8 @@
 // The accuracy study's points (bench/accuracy/combine.py writes accuracy_points.json):
-//   [{"quantity": "I", "configuration": "dt-...", "cost_s": 12.3, "relative_error": 0.01}, ...]
-// cost_s is the CPU seconds of the variant's flow; a null error or cost reads as NaN.
+//   [{"quantity": "I", "configuration": "dt-...", "cost_s": 12.3, "relative_error": 0.01,
+//     "z": 0.8}, ...]
+// cost_s is the CPU seconds of the variant's flow to its steady result, z its deviation from the
+// reference in combined standard errors; a null or absent number reads as NaN.
 #pragma once
 
 #include "pipeline/report/report_data.h"

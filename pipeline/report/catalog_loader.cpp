@@ -3,7 +3,10 @@
 #include "pipeline/report/accuracy_points.h"
 #include "pipeline/report/confidence_band.h"
 
+#include "fit/fit.h"
 #include "fit/laws.h"
+#include "fit/predict.h"
+#include "fit/rheology.h"
 
 #include <algorithm>
 #include <cmath>
@@ -19,9 +22,12 @@ double json_number(const nlohmann::json& object, const char* key) {
   return object.at(key).get<double>();
 }
 
-Measured measured(const db::Measured& m) { return {m.value, m.err}; }
+Measured measured(const db::Measured& m) {
+  return {m.value, m.err};
+}
 
-std::optional<db::Measured> scalar(const std::vector<db::NamedValue>& values, const std::string& name) {
+std::optional<db::Measured> scalar(const std::vector<db::NamedValue>& values,
+                                   const std::string& name) {
   for (const auto& v : values) {
     if (v.name == name) return v.measured;
   }
@@ -68,10 +74,14 @@ std::optional<SpectrumQuantity> spectrum_quantity(const std::string& signal) {
 
 std::optional<RheologyQuantity> rheology_quantity(fit::Quantity q) {
   switch (q) {
-    case fit::Quantity::kFriction: return RheologyQuantity::kFriction;
-    case fit::Quantity::kSolidsFraction: return RheologyQuantity::kSolidsFraction;
-    case fit::Quantity::kFirstNormalStress: return RheologyQuantity::kN1OverP;
-    case fit::Quantity::kSecondNormalStress: return RheologyQuantity::kN2OverP;
+    case fit::Quantity::kFriction:
+      return RheologyQuantity::kFriction;
+    case fit::Quantity::kSolidsFraction:
+      return RheologyQuantity::kSolidsFraction;
+    case fit::Quantity::kFirstNormalStress:
+      return RheologyQuantity::kN1OverP;
+    case fit::Quantity::kSecondNormalStress:
+      return RheologyQuantity::kN2OverP;
   }
   return std::nullopt;
 }
@@ -82,7 +92,8 @@ class Runs {
   Runs(const db::Catalog& catalog, const ReportFilter& filter) : catalog_(catalog) {
     for (auto& e : catalog.executions()) {
       if (!filter.executions.empty() &&
-          std::find(filter.executions.begin(), filter.executions.end(), e.id) == filter.executions.end()) {
+          std::find(filter.executions.begin(), filter.executions.end(), e.id) ==
+              filter.executions.end()) {
         continue;
       }
       for (const auto& a : catalog.artifacts(e.id)) producer_[a.artifact.hash] = e.id;
@@ -91,8 +102,8 @@ class Runs {
     for (const auto& e : executions_) {
       if (e.key.stage != "sample" || e.status != db::Status::kDone) continue;
       if (const auto bulk = catalog.bulk(e.id)) {
-        const RunLabel label{std::to_string(e.id.value), bulk->theta_deg.value, bulk->layer_height.value,
-                             bulk->box_x, bulk->box_z};
+        const RunLabel label{std::to_string(e.id.value), bulk->theta_deg.value,
+                             bulk->layer_height.value, bulk->box_x, bulk->box_z};
         labels_[e.id.value] = label;
         if (const auto flow = input_execution(e)) labels_.emplace(flow->value, label);
       }
@@ -113,7 +124,8 @@ class Runs {
   RunLabel label(const db::Execution& e) const {
     const auto it = labels_.find(e.id.value);
     if (it != labels_.end()) return it->second;
-    return {std::to_string(e.id.value), json_number(e.key.config, "theta_deg"), kMissing, kMissing, kMissing};
+    return {std::to_string(e.id.value), json_number(e.key.config, "theta_deg"), kMissing, kMissing,
+            kMissing};
   }
 
  private:
@@ -123,7 +135,8 @@ class Runs {
   std::map<std::int64_t, RunLabel> labels_;
 };
 
-void load_sample(const db::Catalog& catalog, const Runs& runs, const db::Execution& e, ReportData& data) {
+void load_sample(const db::Catalog& catalog, const Runs& runs, const db::Execution& e,
+                 ReportData& data) {
   const auto bulk = catalog.bulk(e.id);
   if (!bulk) return;
   const RunLabel label = runs.label(e);
@@ -165,7 +178,8 @@ void load_fit(const db::FitRecord& record, const ReportData& data, std::vector<L
   double i_max = 2.2;
   std::vector<double> measured_i;
   for (const auto& p : data.rheology) {
-    if (std::isfinite(p.inertial_number) && p.inertial_number > 0.0) measured_i.push_back(p.inertial_number);
+    if (std::isfinite(p.inertial_number) && p.inertial_number > 0.0)
+      measured_i.push_back(p.inertial_number);
   }
   if (!measured_i.empty()) {
     // The laws are drawn a little beyond the data they were fitted to, not far beyond.
@@ -214,11 +228,13 @@ void load_fit(const db::FitRecord& record, const ReportData& data, std::vector<L
   }
 }
 
-void load_predictions(const db::Catalog& catalog, const Runs& runs, const db::Execution& e, ReportData& data) {
+void load_predictions(const db::Catalog& catalog, const Runs& runs, const db::Execution& e,
+                      ReportData& data) {
   const auto& options = e.key.config.is_object() && e.key.config.contains("options")
                             ? e.key.config.at("options")
                             : nlohmann::json::object();
-  const bool with_nsd = options.is_object() ? options.value("normal_stress_differences", true) : true;
+  const bool with_nsd =
+      options.is_object() ? options.value("normal_stress_differences", true) : true;
   for (const auto& p : catalog.predictions(e.id)) {
     std::string model = "mk";
     if (p.fit) {
@@ -230,13 +246,104 @@ void load_predictions(const db::Catalog& catalog, const Runs& runs, const db::Ex
     }
     const double settled = json_number(p.inputs, "settled_height");
     const std::string laws = e.key.config.is_object() ? e.key.config.value("laws", "") : "";
-    data.predictions.push_back({laws, model, with_nsd, p.theta_deg, settled, p.inertial_number, p.phi,
-                                p.flowing_height});
+    // A prediction without a steady flow (below yield, accelerating, unidentifiable laws) stores
+    // zeros: it has no values to draw.
+    const bool steady = p.outcome == "steady";
+    data.predictions.push_back({laws, model, with_nsd, p.theta_deg, settled,
+                                steady ? p.inertial_number : kMissing, steady ? p.phi : kMissing,
+                                steady ? p.flowing_height : kMissing});
     if (!p.compared_run) continue;
     for (const auto& compared : runs.executions()) {
       if (compared.id != *p.compared_run) continue;
       for (const auto& profile : p.profiles) {
         data.predicted_profiles.push_back(to_report_profile(profile, runs.label(compared)));
+      }
+    }
+  }
+}
+
+// Laws to predict from: the paper's (when the workflow predicted from them) and every fit.
+struct LawSource {
+  std::string laws;   // as the predict stage names them: "all/mk", "patro2024"
+  std::string model;  // the friction law
+  fit::Rheology rheology;
+};
+
+std::vector<LawSource> law_sources(const db::Catalog& catalog, const Runs& runs,
+                                   const ReportData& data) {
+  std::vector<LawSource> sources;
+  if (std::any_of(data.predictions.begin(), data.predictions.end(),
+                  [](const BulkPrediction& p) { return p.laws == "patro2024"; })) {
+    sources.push_back({"patro2024", "mk", fit::patro2024()});
+  }
+  for (const auto& e : runs.executions()) {
+    if (e.key.stage != "fit" || e.status != db::Status::kDone) continue;
+    const std::string model = e.key.config.is_object() ? e.key.config.value("model", "") : "";
+    // The name the workflow's predictions give these laws, else "<model> fit".
+    std::string laws = model + " fit";
+    for (const auto& other : runs.executions()) {
+      if (other.key.stage == "predict" && runs.input_execution(other) == e.id) {
+        laws = other.key.config.value("laws", laws);
+      }
+    }
+    for (const auto& a : catalog.artifacts(e.id)) {
+      if (a.role != "fit_result") continue;
+      const std::vector<std::byte> bytes = catalog.read_artifact(a.artifact.hash);
+      try {
+        const auto result =
+            nlohmann::json::parse(
+                std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size()))
+                .get<fit::FitResult>();
+        sources.push_back({laws, model, fit::rheology_from_fit(result)});
+      } catch (const std::exception&) {
+        // Unidentifiable or unknown laws predict nothing; the fit tables still show them.
+      }
+    }
+  }
+  return sources;
+}
+
+// Fig. 14 compares predictions with and without the normal stress differences, from the MK and
+// the JFP laws. The workflow records those it asks for; the others are computed here from the same
+// laws (fit::predict_bulk, milliseconds each) at the recorded angles and settled heights, with
+// no slip (the predict stage's default).
+void complete_predictions(const db::Catalog& catalog, const Runs& runs, ReportData& data) {
+  std::vector<std::pair<double, double>> scenes;  // (theta, settled height) of recorded ones
+  for (const auto& p : data.predictions) {
+    const bool known = std::any_of(scenes.begin(), scenes.end(), [&](const auto& s) {
+      return s.first == p.theta_deg &&
+             (s.second == p.layer_height || (std::isnan(s.second) && std::isnan(p.layer_height)));
+    });
+    if (!known && std::isfinite(p.theta_deg)) scenes.emplace_back(p.theta_deg, p.layer_height);
+  }
+  if (scenes.empty()) return;
+  const std::vector<BulkPrediction> recorded = data.predictions;
+  for (const LawSource& source : law_sources(catalog, runs, data)) {
+    for (const auto& [theta, height] : scenes) {
+      for (bool with_nsd : {true, false}) {
+        const bool have = std::any_of(recorded.begin(), recorded.end(), [&](const auto& p) {
+          return p.laws == source.laws && p.with_normal_stress_differences == with_nsd &&
+                 p.theta_deg == theta &&
+                 (p.layer_height == height || (std::isnan(p.layer_height) && std::isnan(height)));
+        });
+        if (have) continue;
+        fit::Scene scene;
+        scene.theta_deg = theta;
+        scene.h_min = std::isfinite(height) ? height : 20.0;  // the predict stage's default
+        fit::PredictOptions options;
+        options.normal_stress_differences = with_nsd;
+        try {
+          const fit::BulkPrediction predicted = fit::predict_bulk(source.rheology, scene, options);
+          BulkPrediction row{source.laws, source.model, with_nsd, theta, height};
+          if (predicted.state) {
+            row.inertial_number = predicted.state->inertial;
+            row.solids_fraction = predicted.state->phi;
+            row.bulk_height = predicted.state->height;
+          }
+          data.predictions.push_back(std::move(row));
+        } catch (const std::exception&) {
+          // Laws that cannot be evaluated here give no line.
+        }
       }
     }
   }
@@ -250,7 +357,8 @@ ReportData load_report_data(const db::Catalog& catalog, const ReportFilter& filt
   const Runs runs(catalog, filter);
   for (const auto& e : runs.executions()) {
     data.runs.push_back({runs.label(e), e.key.stage, std::string(db::to_string(e.status)),
-                         e.wall_time.value_or(kMissing), e.particle_steps_per_second.value_or(kMissing)});
+                         e.wall_time.value_or(kMissing),
+                         e.particle_steps_per_second.value_or(kMissing)});
     if (e.status != db::Status::kDone) continue;
     if (e.key.stage == "sample") load_sample(catalog, runs, e, data);
     if (e.key.stage == "predict") load_predictions(catalog, runs, e, data);
@@ -260,9 +368,9 @@ ReportData load_report_data(const db::Catalog& catalog, const ReportFilter& filt
   auto fits = catalog.fits();
   std::sort(fits.begin(), fits.end(), [](const auto& a, const auto& b) { return a.id > b.id; });
   for (const auto& record : fits) {
-    const bool selected = filter.executions.empty() ||
-                          std::find(filter.executions.begin(), filter.executions.end(), record.execution) !=
-                              filter.executions.end();
+    const bool selected =
+        filter.executions.empty() || std::find(filter.executions.begin(), filter.executions.end(),
+                                               record.execution) != filter.executions.end();
     if (!selected) continue;
     std::vector<LawFit> laws;
     load_fit(record, data, laws);
@@ -272,6 +380,7 @@ ReportData load_report_data(const db::Catalog& catalog, const ReportFilter& filt
       if (!known) data.fits.push_back(std::move(law));
     }
   }
+  complete_predictions(catalog, runs, data);
   if (!filter.accuracy_points.empty() && std::filesystem::exists(filter.accuracy_points)) {
     data.accuracy = read_accuracy_points(filter.accuracy_points);
   }

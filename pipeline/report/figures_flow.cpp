@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <utility>
 
 namespace chuteflow::pipeline::report {
 namespace {
@@ -24,8 +25,9 @@ std::vector<const FlowSeries*> sorted_by_angle(const ReportData& data, const fig
   for (const auto& s : data.series) {
     if (sweep.contains(s.label)) out.push_back(&s);
   }
-  std::sort(out.begin(), out.end(),
-            [](const FlowSeries* a, const FlowSeries* b) { return a->label.theta_deg < b->label.theta_deg; });
+  std::sort(out.begin(), out.end(), [](const FlowSeries* a, const FlowSeries* b) {
+    return a->label.theta_deg < b->label.theta_deg;
+  });
   return out;
 }
 
@@ -40,15 +42,26 @@ Panel energy_time_panel(const ReportData& data, const ReportOptions& options,
   for (const auto* s : sorted_by_angle(data, sweep)) {
     if ((s->label.theta_deg > options.angle_split_deg) != high) continue;
     panel.plot.series.push_back(figure::line(figure::angle_title(s->label.theta_deg), s->time,
-                                             s->kinetic_energy, styles.angle_colour(s->label.theta_deg)));
+                                             s->kinetic_energy,
+                                             styles.angle_colour(s->label.theta_deg)));
   }
+  return panel;
+}
+
+// An empty panel against θ.
+Panel theta_panel(std::string id, std::string title, std::string y_label, std::string no_data) {
+  Panel panel{std::move(id), {}};
+  panel.plot.title = std::move(title);
+  panel.plot.x.label = figure::kTheta;
+  panel.plot.y.label = std::move(y_label);
+  panel.plot.no_data_reason = std::move(no_data);
   return panel;
 }
 
 // One series per layer height, by increasing θ: `value` picks the plotted quantity of a bulk row.
 template <typename Value>
-Panel bulk_vs_theta(const ReportData& data, const ReportOptions& options, const figure::Styles& styles,
-                    double box, Panel panel, Value value) {
+Panel bulk_vs_theta(const ReportData& data, const ReportOptions& options,
+                    const figure::Styles& styles, double box, Panel panel, Value value) {
   std::vector<double> heights;
   for (const auto& b : data.bulk) heights.push_back(b.label.layer_height);
   for (double h : figure::distinct(heights, options.match_tolerance)) {
@@ -59,8 +72,9 @@ Panel bulk_vs_theta(const ReportData& data, const ReportOptions& options, const 
         rows.push_back(&b);
       }
     }
-    std::sort(rows.begin(), rows.end(),
-              [](const BulkRow* a, const BulkRow* b) { return a->label.theta_deg < b->label.theta_deg; });
+    std::sort(rows.begin(), rows.end(), [](const BulkRow* a, const BulkRow* b) {
+      return a->label.theta_deg < b->label.theta_deg;
+    });
     std::vector<double> theta, y, error;
     for (const auto* r : rows) {
       const Measured m = value(*r);
@@ -68,14 +82,14 @@ Panel bulk_vs_theta(const ReportData& data, const ReportOptions& options, const 
       y.push_back(m.value);
       error.push_back(m.error);
     }
-    panel.plot.series.push_back(figure::error_bars(figure::height_title(h), theta, y, error,
-                                                   styles.height_colour(h), styles.height_point(h)));
+    panel.plot.series.push_back(figure::error_bars(
+        figure::height_title(h), theta, y, error, styles.height_colour(h), styles.height_point(h)));
   }
   return panel;
 }
 
-Panel window_panel(const ReportData& data, const ReportOptions& options, const figure::Styles& styles,
-                   const figure::Sweep& sweep, bool centre_of_mass) {
+Panel window_panel(const ReportData& data, const ReportOptions& options,
+                   const figure::Styles& styles, const figure::Sweep& sweep, bool centre_of_mass) {
   Panel panel{centre_of_mass ? "fig15b_centre_of_mass_time" : "fig15a_bulk_height_time", {}};
   panel.plot.title = std::string(centre_of_mass ? "Centre of mass" : "Bulk layer height") +
                      " in steady flow (" + sweep.describe() + ")";
@@ -86,7 +100,7 @@ Panel window_panel(const ReportData& data, const ReportOptions& options, const f
     if (s->time.empty()) continue;
     // Without a steady-state verdict, show the last window of the run.
     const double t0 = std::isfinite(s->steady_from) ? s->steady_from
-                                                     : s->time.back() - options.oscillation_window;
+                                                    : s->time.back() - options.oscillation_window;
     const auto& values = centre_of_mass ? s->y_com : s->bulk_height;
     std::vector<double> t, y;
     for (std::size_t k = 0; k < std::min(s->time.size(), values.size()); ++k) {
@@ -95,23 +109,27 @@ Panel window_panel(const ReportData& data, const ReportOptions& options, const f
         y.push_back(values[k]);
       }
     }
-    panel.plot.series.push_back(
-        figure::line(figure::angle_title(s->label.theta_deg), t, y, styles.angle_colour(s->label.theta_deg)));
+    panel.plot.series.push_back(figure::line(figure::angle_title(s->label.theta_deg), t, y,
+                                             styles.angle_colour(s->label.theta_deg)));
   }
   return panel;
 }
 
 std::string quantity_name(SpectrumQuantity q) {
   switch (q) {
-    case SpectrumQuantity::kCentreOfMass: return "y_{com}";
-    case SpectrumQuantity::kBulkHeight: return "h_{bulk}";
-    case SpectrumQuantity::kKineticEnergy: return "KE";
+    case SpectrumQuantity::kCentreOfMass:
+      return "y_{com}";
+    case SpectrumQuantity::kBulkHeight:
+      return "h_{bulk}";
+    case SpectrumQuantity::kKineticEnergy:
+      return "KE";
   }
   return "";
 }
 
-constexpr SpectrumQuantity kSpectrumQuantities[] = {
-    SpectrumQuantity::kCentreOfMass, SpectrumQuantity::kBulkHeight, SpectrumQuantity::kKineticEnergy};
+constexpr SpectrumQuantity kSpectrumQuantities[] = {SpectrumQuantity::kCentreOfMass,
+                                                    SpectrumQuantity::kBulkHeight,
+                                                    SpectrumQuantity::kKineticEnergy};
 
 std::vector<double> cut_at(const std::vector<double>& f, double f_max) {
   std::vector<double> out(f);
@@ -121,10 +139,12 @@ std::vector<double> cut_at(const std::vector<double>& f, double f_max) {
   return out;
 }
 
-Panel spectra_by_angle(const ReportData& data, const ReportOptions& options, const figure::Styles& styles,
-                       const figure::Sweep& sweep, bool high) {
-  const std::string range = (high ? "θ ≥ " : "θ < ") + format_number(options.spectrum_split_deg) + "°";
-  Panel panel{high ? "fig16b_centre_of_mass_spectra_high" : "fig16a_centre_of_mass_spectra_low", {}};
+Panel spectra_by_angle(const ReportData& data, const ReportOptions& options,
+                       const figure::Styles& styles, const figure::Sweep& sweep, bool high) {
+  const std::string range =
+      (high ? "θ ≥ " : "θ < ") + format_number(options.spectrum_split_deg) + "°";
+  Panel panel{high ? "fig16b_centre_of_mass_spectra_high" : "fig16a_centre_of_mass_spectra_low",
+              {}};
   panel.plot.title = "Spectrum of y_{com}, " + range + " (" + sweep.describe() + ")";
   panel.plot.x.label = figure::kFrequency;
   panel.plot.x.min = 0.0;
@@ -138,12 +158,14 @@ Panel spectra_by_angle(const ReportData& data, const ReportOptions& options, con
       chosen.push_back(&s);
     }
   }
-  std::sort(chosen.begin(), chosen.end(),
-            [](const Spectrum* a, const Spectrum* b) { return a->label.theta_deg < b->label.theta_deg; });
+  std::sort(chosen.begin(), chosen.end(), [](const Spectrum* a, const Spectrum* b) {
+    return a->label.theta_deg < b->label.theta_deg;
+  });
   for (const auto* s : chosen) {
     panel.plot.series.push_back(figure::line(figure::angle_title(s->label.theta_deg),
                                              cut_at(s->frequency, options.max_spectrum_frequency),
-                                             s->amplitude, styles.angle_colour(s->label.theta_deg)));
+                                             s->amplitude,
+                                             styles.angle_colour(s->label.theta_deg)));
   }
   return panel;
 }
@@ -158,8 +180,8 @@ std::vector<double> normalised(const std::vector<double>& v) {
   return out;
 }
 
-Panel spectra_at_angle(const ReportData& data, const ReportOptions& options, const figure::Sweep& sweep,
-                       double theta, int index) {
+Panel spectra_at_angle(const ReportData& data, const ReportOptions& options,
+                       const figure::Sweep& sweep, double theta, int index) {
   Panel panel{"fig17" + std::string(1, static_cast<char>('a' + index)) + "_spectra_theta" +
                   format_number(theta),
               {}};
@@ -174,9 +196,9 @@ Panel spectra_at_angle(const ReportData& data, const ReportOptions& options, con
     for (const auto& s : data.spectra) {
       if (s.quantity == q && sweep.contains(s.label) &&
           figure::near(s.label.theta_deg, theta, options.match_tolerance)) {
-        panel.plot.series.push_back(figure::line(quantity_name(q),
-                                                 cut_at(s.frequency, options.max_spectrum_frequency),
-                                                 normalised(s.amplitude), colour));
+        panel.plot.series.push_back(
+            figure::line(quantity_name(q), cut_at(s.frequency, options.max_spectrum_frequency),
+                         normalised(s.amplitude), colour));
         break;
       }
     }
@@ -207,18 +229,18 @@ Panel spectra_by_box(const ReportData& data, const ReportOptions& options, doubl
             [](const Spectrum* a, const Spectrum* b) { return a->label.box_x < b->label.box_x; });
   int colour = 0;
   for (const auto* s : chosen) {
-    panel.plot.series.push_back(figure::line(
-        format_number(s->label.box_x) + "d × " + format_number(s->label.box_z) + "d",
-        cut_at(s->frequency, options.max_spectrum_frequency), s->amplitude, colour++));
+    panel.plot.series.push_back(
+        figure::line(format_number(s->label.box_x) + "d × " + format_number(s->label.box_z) + "d",
+                     cut_at(s->frequency, options.max_spectrum_frequency), s->amplitude, colour++));
   }
   return panel;
 }
 
-Panel dominant_frequency(const ReportData& data, const ReportOptions& options, const figure::Sweep& sweep,
-                         bool by_box) {
+Panel dominant_frequency(const ReportData& data, const ReportOptions& options,
+                         const figure::Sweep& sweep, bool by_box) {
   Panel panel{by_box ? "fig18c_dominant_frequency_box" : "fig18b_dominant_frequency_theta", {}};
-  panel.plot.title = by_box ? "Dominant frequency at " + figure::angle_title(options.box_study_angle_deg) +
-                                  " vs base size"
+  panel.plot.title = by_box ? "Dominant frequency at " +
+                                  figure::angle_title(options.box_study_angle_deg) + " vs base size"
                             : "Dominant frequency vs θ (" + sweep.describe() + ")";
   panel.plot.x.label = by_box ? "base length [d]" : figure::kTheta;
   panel.plot.y.label = "dominant frequency [√(g/d)]";
@@ -228,11 +250,12 @@ Panel dominant_frequency(const ReportData& data, const ReportOptions& options, c
     std::vector<std::pair<double, double>> xy;
     for (const auto& s : data.spectra) {
       if (s.quantity != q) continue;
-      const bool chosen =
-          by_box ? figure::near(s.label.theta_deg, options.box_study_angle_deg, options.match_tolerance) &&
-                       (!std::isfinite(sweep.layer_height) ||
-                        figure::near(s.label.layer_height, sweep.layer_height, options.match_tolerance))
-                 : sweep.contains(s.label);
+      const bool chosen = by_box ? figure::near(s.label.theta_deg, options.box_study_angle_deg,
+                                                options.match_tolerance) &&
+                                       (!std::isfinite(sweep.layer_height) ||
+                                        figure::near(s.label.layer_height, sweep.layer_height,
+                                                     options.match_tolerance))
+                                 : sweep.contains(s.label);
       if (chosen) xy.emplace_back(by_box ? s.label.box_x : s.label.theta_deg, s.dominant_frequency);
     }
     std::sort(xy.begin(), xy.end());
@@ -253,40 +276,41 @@ Panel dominant_frequency(const ReportData& data, const ReportOptions& options, c
 FigureSection energy_figures(const ReportData& data, const ReportOptions& options) {
   const figure::Styles styles(data, options);
   const auto sweep = figure::choose_sweep(series_and_bulk_labels(data), options);
-  FigureSection section{"fig03", "Fig. 3: kinetic energy and the approach to steady flow",
-                        "Mean kinetic energy per particle against time, the steady kinetic energy and "
-                        "T95, the time to reach 95 % of it, against the inclination θ. Error bars: "
-                        "standard errors of the steady mean.",
-                        {}};
+  FigureSection section{
+      "fig03",
+      "Fig. 3: kinetic energy and the approach to steady flow",
+      "Mean kinetic energy per particle against time, the steady kinetic energy and "
+      "T95, the time to reach 95 % of it, against the inclination θ. Error bars: "
+      "standard errors of the steady mean.",
+      {}};
   section.panels.push_back(energy_time_panel(data, options, styles, sweep, false));
   section.panels.push_back(energy_time_panel(data, options, styles, sweep, true));
 
-  Panel steady{"fig03c_steady_kinetic_energy", {}};
-  steady.plot.title = "Steady kinetic energy";
-  steady.plot.x.label = figure::kTheta;
-  steady.plot.y.label = "steady KE per particle [mgd]";
-  steady.plot.no_data_reason = "no steady-state bulk averages";
-  section.panels.push_back(bulk_vs_theta(data, options, styles, sweep.box, std::move(steady),
-                                         [](const BulkRow& b) { return b.kinetic_energy; }));
-
-  Panel t95{"fig03d_t95", {}};
-  t95.plot.title = "Time to 95 % of the steady kinetic energy";
-  t95.plot.x.label = figure::kTheta;
-  t95.plot.y.label = "T_{95} [√(d/g)]";
-  t95.plot.no_data_reason = "no T95 values";
-  section.panels.push_back(bulk_vs_theta(data, options, styles, sweep.box, std::move(t95),
-                                         [](const BulkRow& b) { return Measured{b.t95, kMissing}; }));
+  section.panels.push_back(
+      bulk_vs_theta(data, options, styles, sweep.box,
+                    theta_panel("fig03c_steady_kinetic_energy", "Steady kinetic energy",
+                                "steady KE per particle [mgd]", "no steady-state bulk averages"),
+                    [](const BulkRow& b) { return b.kinetic_energy; }));
+  section.panels.push_back(
+      bulk_vs_theta(data, options, styles, sweep.box,
+                    theta_panel("fig03d_t95", "Time to 95 % of the steady kinetic energy",
+                                "T_{95} [√(d/g)]", "no T95 values"),
+                    [](const BulkRow& b) {
+                      return Measured{b.t95, kMissing};
+                    }));
   return section;
 }
 
 FigureSection bulk_figures(const ReportData& data, const ReportOptions& options) {
   const figure::Styles styles(data, options);
   const auto sweep = figure::choose_sweep(series_and_bulk_labels(data), options);
-  FigureSection section{"fig13", "Fig. 13: bulk flow against inclination",
-                        "Steady bulk inertial number, solids fraction, bulk layer height and slip "
-                        "velocity against θ; symbols DEM (standard errors), lines the MK model with "
-                        "normal stress differences (solid: fitted laws, dashed: the paper's).",
-                        {}};
+  FigureSection section{
+      "fig13",
+      "Fig. 13: bulk flow against inclination",
+      "Steady bulk inertial number, solids fraction, bulk layer height and slip "
+      "velocity against θ; symbols DEM (standard errors), lines the MK model with "
+      "normal stress differences (solid: fitted laws, dashed: the paper's).",
+      {}};
   struct Quantity {
     const char* id;
     const char* title;
@@ -308,17 +332,15 @@ FigureSection bulk_figures(const ReportData& data, const ReportOptions& options)
        [](const BulkRow& b) { return b.slip_velocity; }, nullptr},
   };
   for (const auto& q : quantities) {
-    Panel panel{q.id, {}};
-    panel.plot.title = q.title;
-    panel.plot.x.label = figure::kTheta;
-    panel.plot.y.label = q.label;
-    panel.plot.no_data_reason = "no steady-state bulk averages";
-    panel = bulk_vs_theta(data, options, styles, sweep.box, std::move(panel), q.dem);
+    Panel panel =
+        bulk_vs_theta(data, options, styles, sweep.box,
+                      theta_panel(q.id, q.title, q.label, "no steady-state bulk averages"), q.dem);
     if (q.predicted) {
       std::vector<std::pair<std::string, double>> groups;  // (laws, settled height)
       for (const auto& p : data.predictions) {
         const bool known = std::any_of(groups.begin(), groups.end(), [&](const auto& g) {
-          return g.first == p.laws && figure::near(g.second, p.layer_height, options.match_tolerance);
+          return g.first == p.laws &&
+                 figure::near(g.second, p.layer_height, options.match_tolerance);
         });
         if (p.model == "mk" && p.with_normal_stress_differences && !known) {
           groups.emplace_back(p.laws, p.layer_height);
@@ -339,8 +361,8 @@ FigureSection bulk_figures(const ReportData& data, const ReportOptions& options)
           y.push_back(b);
         }
         const bool paper = laws == "patro2024";
-        panel.plot.series.push_back(figure::line("MK " + laws + ", " + figure::height_title(h), x, y,
-                                                 styles.height_colour(h), paper));
+        panel.plot.series.push_back(figure::line("MK " + laws + ", " + figure::height_title(h), x,
+                                                 y, styles.height_colour(h), paper));
       }
     }
     section.panels.push_back(std::move(panel));
@@ -348,47 +370,40 @@ FigureSection bulk_figures(const ReportData& data, const ReportOptions& options)
   return section;
 }
 
-std::vector<FigureSection> oscillation_figures(const ReportData& data, const ReportOptions& options) {
+std::vector<FigureSection> oscillation_figures(const ReportData& data,
+                                               const ReportOptions& options) {
   const figure::Styles styles(data, options);
   const auto sweep = figure::choose_sweep(series_and_bulk_labels(data), options);
-  std::vector<FigureSection> sections;
-
-  FigureSection windows{"fig15", "Fig. 15: steady oscillations",
-                        "Bulk layer height and centre of mass over a window of the steady flow, "
-                        "from the start t_0 of the steady state.",
-                        {}};
-  windows.panels.push_back(window_panel(data, options, styles, sweep, false));
-  windows.panels.push_back(window_panel(data, options, styles, sweep, true));
-  sections.push_back(std::move(windows));
-
-  FigureSection by_angle{"fig16", "Fig. 16: spectra of the centre of mass",
-                         "Amplitude spectra of the steady centre-of-mass height, low and high "
-                         "inclinations.",
-                         {}};
-  by_angle.panels.push_back(spectra_by_angle(data, options, styles, sweep, false));
-  by_angle.panels.push_back(spectra_by_angle(data, options, styles, sweep, true));
-  sections.push_back(std::move(by_angle));
-
-  FigureSection by_quantity{"fig17", "Fig. 17: spectra of three quantities",
-                            "Spectra of the centre of mass, the bulk layer height and the kinetic "
-                            "energy at the same inclination, each divided by its peak so that the "
-                            "frequencies of their peaks compare directly.",
-                            {}};
+  std::vector<Panel> at_angles;
   for (std::size_t k = 0; k < options.spectrum_angles_deg.size(); ++k) {
-    by_quantity.panels.push_back(
-        spectra_at_angle(data, options, sweep, options.spectrum_angles_deg[k], static_cast<int>(k)));
+    at_angles.push_back(spectra_at_angle(data, options, sweep, options.spectrum_angles_deg[k],
+                                         static_cast<int>(k)));
   }
-  sections.push_back(std::move(by_quantity));
-
-  FigureSection by_box{"fig18", "Fig. 18: dominant frequency, inclination and box size",
-                       "Centre-of-mass spectra for different base sizes, and the dominant frequency "
-                       "of each quantity against θ and against the base length.",
-                       {}};
-  by_box.panels.push_back(spectra_by_box(data, options, sweep.layer_height));
-  by_box.panels.push_back(dominant_frequency(data, options, sweep, false));
-  by_box.panels.push_back(dominant_frequency(data, options, sweep, true));
-  sections.push_back(std::move(by_box));
-  return sections;
+  return {
+      {"fig15",
+       "Fig. 15: steady oscillations",
+       "Bulk layer height and centre of mass over a window of the steady flow, from the start t_0 "
+       "of the steady state.",
+       {window_panel(data, options, styles, sweep, false),
+        window_panel(data, options, styles, sweep, true)}},
+      {"fig16",
+       "Fig. 16: spectra of the centre of mass",
+       "Amplitude spectra of the steady centre-of-mass height, low and high inclinations.",
+       {spectra_by_angle(data, options, styles, sweep, false),
+        spectra_by_angle(data, options, styles, sweep, true)}},
+      {"fig17", "Fig. 17: spectra of three quantities",
+       "Spectra of the centre of mass, the bulk layer height and the kinetic energy at the same "
+       "inclination, each divided by its peak so that the frequencies of their peaks compare "
+       "directly.",
+       std::move(at_angles)},
+      {"fig18",
+       "Fig. 18: dominant frequency, inclination and box size",
+       "Centre-of-mass spectra for different base sizes, and the dominant frequency of each "
+       "quantity against θ and against the base length.",
+       {spectra_by_box(data, options, sweep.layer_height),
+        dominant_frequency(data, options, sweep, false),
+        dominant_frequency(data, options, sweep, true)}},
+  };
 }
 
 }  // namespace chuteflow::pipeline::report

@@ -22,7 +22,8 @@ struct RheologyAxis {
 };
 
 constexpr RheologyAxis kRheologyAxes[] = {
-    {RheologyQuantity::kFriction, "friction", "Effective friction", "μ = |τ_{yx}|/P", &RheologyPoint::mu},
+    {RheologyQuantity::kFriction, "friction", "Effective friction", "μ = |τ_{yx}|/P",
+     &RheologyPoint::mu},
     {RheologyQuantity::kSolidsFraction, "solids_fraction", "Solids fraction", "φ",
      &RheologyPoint::solids_fraction},
     {RheologyQuantity::kN1OverP, "n1_over_p", "First normal stress difference", "N_1/P",
@@ -32,10 +33,11 @@ constexpr RheologyAxis kRheologyAxes[] = {
 };
 
 std::string law_title(const std::string& law) {
-  static const std::map<std::string, std::string> kTitles = {
-      {"mk", "MK fit"},           {"jfp", "JFP fit"},
-      {"phi_power", "φ_{max} − aI^α fit"}, {"n1_linear", "AI + B fit"},
-      {"n2_quadratic", "FI^2 + GI + H fit"}};
+  static const std::map<std::string, std::string> kTitles = {{"mk", "MK fit"},
+                                                             {"jfp", "JFP fit"},
+                                                             {"phi_power", "φ_{max} − aI^α fit"},
+                                                             {"n1_linear", "AI + B fit"},
+                                                             {"n2_quadratic", "FI^2 + GI + H fit"}};
   const auto it = kTitles.find(law);
   return it == kTitles.end() ? law + " fit" : it->second;
 }
@@ -49,14 +51,16 @@ void add_fits(const ReportData& data, RheologyQuantity quantity, bool high_angle
     if (fit.quantity != quantity) continue;
     const int colour = colours[high_angles ? 1 : 0][std::min(k, 1)];
     const auto& c = fit.curve;
-    plot.series.push_back(Series{"95 % band", SeriesStyle::kBand, colour, 7, {c.x, c.lower, c.upper}});
+    plot.series.push_back(
+        Series{"95 % band", SeriesStyle::kBand, colour, 7, {c.x, c.lower, c.upper}});
     plot.series.push_back(figure::line(law_title(fit.law), c.x, c.y, colour, k > 0));
     ++k;
   }
 }
 
-Panel rheology_panel(const ReportData& data, const ReportOptions& options, const figure::Styles& styles,
-                     const RheologyAxis& axis, bool high_angles, char letter) {
+Panel rheology_panel(const ReportData& data, const ReportOptions& options,
+                     const figure::Styles& styles, const RheologyAxis& axis, bool high_angles,
+                     char letter) {
   const std::string range =
       (high_angles ? "θ ≥ " : "θ ≤ ") + format_number(options.high_angle_from_deg) + "°";
   Panel panel{std::string(high_angles ? "fig19" : "fig04") + letter + "_" + axis.id, {}};
@@ -95,14 +99,17 @@ Panel rheology_panel(const ReportData& data, const ReportOptions& options, const
   return panel;
 }
 
-Panel prediction_panel(const ReportData& data, const ReportOptions& options, const figure::Styles& styles,
-                       const std::string& model, const std::string& id, const std::string& name) {
+Panel prediction_panel(const ReportData& data, const ReportOptions& options,
+                       const figure::Styles& styles, const std::string& model,
+                       const std::string& id, const std::string& name) {
   Panel panel{id, {}};
   panel.plot.title = "Inertial number predicted by " + name;
   panel.plot.x.label = figure::kTheta;
   panel.plot.y.label = "I_{bulk}";
-  panel.plot.no_data_reason = "no " + name + " predictions";
-  std::vector<std::string> sources;  // the laws the predictions came from, e.g. "all/mk", "patro2024"
+  panel.plot.no_data_reason =
+      "no " + name + " predictions (no " + name + " laws that could be identified and solved)";
+  std::vector<std::string>
+      sources;  // the laws the predictions came from, e.g. "all/mk", "patro2024"
   for (const auto& p : data.predictions) {
     if (p.model == model && std::find(sources.begin(), sources.end(), p.laws) == sources.end()) {
       sources.push_back(p.laws);
@@ -114,7 +121,8 @@ Panel prediction_panel(const ReportData& data, const ReportOptions& options, con
     for (bool with_nsd : {true, false}) {
       std::map<long, double> by_theta;  // one value per angle, in steps of the match tolerance
       for (const auto& p : data.predictions) {
-        if (p.model == model && p.laws == sources[k] && p.with_normal_stress_differences == with_nsd) {
+        if (p.model == model && p.laws == sources[k] &&
+            p.with_normal_stress_differences == with_nsd) {
           by_theta.emplace(std::lround(p.theta_deg / options.match_tolerance), p.inertial_number);
         }
       }
@@ -123,8 +131,8 @@ Panel prediction_panel(const ReportData& data, const ReportOptions& options, con
         x.push_back(static_cast<double>(key) * options.match_tolerance);
         y.push_back(value);
       }
-      panel.plot.series.push_back(
-          figure::line(source + (with_nsd ? " with N_1, N_2" : " without N_1, N_2"), x, y, colour, !with_nsd));
+      panel.plot.series.push_back(figure::line(
+          source + (with_nsd ? " with N_1, N_2" : " without N_1, N_2"), x, y, colour, !with_nsd));
     }
   }
   // DEM symbols only accompany predictions: alone they are Fig. 13(a).
@@ -141,30 +149,36 @@ Panel prediction_panel(const ReportData& data, const ReportOptions& options, con
   for (double h : figure::distinct(heights, options.match_tolerance)) {
     std::vector<double> x, y, e;
     for (const auto& b : data.bulk) {
-      if (sweep.contains(b.label) && figure::near(b.label.layer_height, h, options.match_tolerance)) {
+      if (sweep.contains(b.label) &&
+          figure::near(b.label.layer_height, h, options.match_tolerance)) {
         x.push_back(b.label.theta_deg);
         y.push_back(b.inertial_number.value);
         e.push_back(b.inertial_number.error);
       }
     }
     panel.plot.series.push_back(figure::error_bars("DEM, " + figure::height_title(h), x, y, e,
-                                                   styles.height_colour(h), styles.height_point(h)));
+                                                   styles.height_colour(h),
+                                                   styles.height_point(h)));
   }
   return panel;
 }
 
 }  // namespace
 
-FigureSection rheology_figures(const ReportData& data, const ReportOptions& options, bool high_angles) {
+FigureSection rheology_figures(const ReportData& data, const ReportOptions& options,
+                               bool high_angles) {
   const figure::Styles styles(data, options);
   FigureSection section;
   if (high_angles) {
-    section = {"fig19", "Fig. 19: rheology at the highest inclinations",
-               "μ, φ, N1/P and N2/P against I for θ ≥ " + format_number(options.high_angle_from_deg) +
+    section = {"fig19",
+               "Fig. 19: rheology at the highest inclinations",
+               "μ, φ, N1/P and N2/P against I for θ ≥ " +
+                   format_number(options.high_angle_from_deg) +
                    "°, one colour per angle, with the laws fitted to all runs.",
                {}};
   } else {
-    section = {"fig04", "Fig. 4: rheology",
+    section = {"fig04",
+               "Fig. 4: rheology",
                "μ, φ, N1/P and N2/P against I; symbols DEM (black: the thickest layer, red: the "
                "next), lines the fitted laws with their 95 % confidence bands from the fit's "
                "covariance.",
@@ -179,52 +193,73 @@ FigureSection rheology_figures(const ReportData& data, const ReportOptions& opti
 
 FigureSection prediction_figures(const ReportData& data, const ReportOptions& options) {
   const figure::Styles styles(data, options);
-  FigureSection section{"fig14", "Fig. 14: the role of the normal stress differences",
+  FigureSection section{"fig14",
+                        "Fig. 14: the role of the normal stress differences",
                         "Bulk inertial number predicted from the fitted laws with (solid) and "
-                        "without (dashed) the normal stress differences, against DEM (symbols).",
+                        "without (dashed) the normal stress differences, against DEM (symbols). "
+                        "Predictions the workflow did not record are computed by the report from "
+                        "the same laws at the same angles and settled heights.",
                         {}};
-  section.panels.push_back(prediction_panel(data, options, styles, "jfp", "fig14a_prediction_jfp", "JFP"));
-  section.panels.push_back(prediction_panel(data, options, styles, "mk", "fig14b_prediction_mk", "MK"));
+  section.panels.push_back(
+      prediction_panel(data, options, styles, "jfp", "fig14a_prediction_jfp", "JFP"));
+  section.panels.push_back(
+      prediction_panel(data, options, styles, "mk", "fig14b_prediction_mk", "MK"));
   return section;
 }
 
 FigureSection accuracy_figures(const ReportData& data, const ReportOptions&) {
-  FigureSection section{"accuracy", "Speed and accuracy",
-                        "Cost against relative error of each configuration of the accuracy study, "
-                        "per quantity; the lines join each quantity's Pareto front (no other "
-                        "configuration is both cheaper and more accurate).",
+  FigureSection section{"accuracy",
+                        "Speed and accuracy",
+                        "Cost (CPU seconds of the flow to a steady result) against the deviation "
+                        "from the reference run of each configuration of the accuracy study "
+                        "(docs/accuracy.md), one panel per quantity (relative for I, φ, μ; "
+                        "absolute for N1/P, N2/P). Filled: within the "
+                        "comparison's statistical error (z ≤ 2); open: outside it. The line joins "
+                        "the Pareto front (no other configuration is both cheaper and closer).",
                         {}};
-  Panel panel{"accuracy_speed_vs_error", {}};
-  panel.plot.title = "Speed-accuracy trade-off";
-  panel.plot.x.label = "cost [CPU s]";
-  panel.plot.x.log_scale = true;
-  panel.plot.y.label = "relative error";
-  panel.plot.y.log_scale = true;
-  panel.plot.no_data_reason = "no accuracy study in the catalog";
-  std::vector<std::string> quantities;
-  for (const auto& p : data.accuracy) {
-    if (std::find(quantities.begin(), quantities.end(), p.quantity) == quantities.end()) {
-      quantities.push_back(p.quantity);
-    }
-  }
-  int colour = 0;
-  for (const auto& q : quantities) {
-    std::vector<double> x, y, fx, fy;
+  // The study's quantities (bench/accuracy/combine.py), one panel each, so that every report
+  // has the same figure files.
+  // N1/P and N2/P are compared by their absolute deviation (N1/P ~ 0: a relative one means
+  // nothing), the others by their relative one.
+  struct Quantity {
+    const char* name;   // as in the points
+    const char* file;   // panel id suffix
+    const char* label;  // gnuplot enhanced text
+    const char* deviation;
+  };
+  const Quantity quantities[] = {{"I", "I", "I", "relative deviation of I"},
+                                 {"phi", "phi", "φ", "relative deviation of φ"},
+                                 {"mu", "mu", "μ", "relative deviation of μ"},
+                                 {"N1/P", "N1P", "N_1/P", "absolute deviation of N_1/P"},
+                                 {"N2/P", "N2P", "N_2/P", "absolute deviation of N_2/P"}};
+  for (const auto& [q, file, label, deviation] : quantities) {
+    Panel panel{std::string("accuracy_") + file, {}};
+    panel.plot.title = std::string("Speed against accuracy: ") + label;
+    panel.plot.x.label = "cost [CPU s]";
+    panel.plot.x.log_scale = true;
+    panel.plot.y.label = std::string(deviation) + " from the reference";
+    panel.plot.y.log_scale = true;
+    panel.plot.no_data_reason = std::string("no accuracy-study points for ") + q +
+                                " (bench/accuracy/results/accuracy_points.json)";
+    std::vector<double> in_x, in_y, out_x, out_y, front_x, front_y;
     for (const auto& p : data.accuracy) {
-      if (p.quantity == q) {
-        x.push_back(p.cost_s);
-        y.push_back(p.relative_error);
-      }
+      if (p.quantity != q) continue;
+      const bool within = std::isfinite(p.z) && p.z <= 2.0;
+      (within ? in_x : out_x).push_back(p.cost_s);
+      (within ? in_y : out_y).push_back(p.relative_error);
     }
     for (std::size_t k : pareto_front(data.accuracy, q)) {
-      fx.push_back(data.accuracy[k].cost_s);
-      fy.push_back(data.accuracy[k].relative_error);
+      front_x.push_back(data.accuracy[k].cost_s);
+      front_y.push_back(data.accuracy[k].relative_error);
     }
-    panel.plot.series.push_back(Series{q, SeriesStyle::kPoints, colour, 6, {x, y}});
-    panel.plot.series.push_back(Series{q + " front", SeriesStyle::kLinesPoints, colour, 7, {fx, fy}});
-    ++colour;
+    // Open squares on the line: a front of one configuration is still marked.
+    panel.plot.series.push_back(
+        Series{"Pareto front", SeriesStyle::kLinesPoints, 2, 4, {front_x, front_y}});
+    panel.plot.series.push_back(Series{"within error", SeriesStyle::kPoints, 0, 7, {in_x, in_y}});
+    panel.plot.series.push_back(
+        Series{"outside error", SeriesStyle::kPoints, 1, 6, {out_x, out_y}});
+    section.panels.push_back(std::move(panel));
   }
-  section.panels.push_back(std::move(panel));
   return section;
 }
 

@@ -64,8 +64,9 @@ std::string figures_html(const std::vector<FigureSection>& sections, const std::
                          const PlotStyle& style) {
   std::ostringstream out;
   for (const auto& section : sections) {
-    out << "<section id=\"" << html_escape(section.id) << "\">\n<h2>" << enhanced_to_html(section.heading)
-        << "</h2>\n<p class=\"caption\">" << enhanced_to_html(section.caption) << "</p>\n<div class=\"grid\">\n";
+    out << "<section id=\"" << html_escape(section.id) << "\">\n<h2>"
+        << enhanced_to_html(section.heading) << "</h2>\n<p class=\"caption\">"
+        << enhanced_to_html(section.caption) << "</p>\n<div class=\"grid\">\n";
     for (const auto& panel : section.panels) {
       const bool has_data = panel.plot.has_data();
       const std::string title = enhanced_to_html(panel.plot.title);
@@ -95,7 +96,8 @@ std::string fit_tables(const ReportData& data) {
     const auto fit = std::find_if(data.fits.begin(), data.fits.end(),
                                   [&](const LawFit& f) { return f.law == law; });
     out << "<table><caption>" << law_equation(law)
-        << "</caption>\n<tr><th class=\"text\">parameter</th><th>this fit ± s.e.</th><th>paper</th></tr>\n";
+        << "</caption>\n<tr><th class=\"text\">parameter</th><th>this fit ± "
+           "s.e.</th><th>paper</th></tr>\n";
     std::vector<std::string> names;
     if (fit != data.fits.end()) {
       for (const auto& p : fit->parameters) names.push_back(p.name);
@@ -133,7 +135,8 @@ std::vector<const T*> by_label(const std::vector<T>& rows) {
   std::vector<const T*> out;
   for (const auto& r : rows) out.push_back(&r);
   std::stable_sort(out.begin(), out.end(), [](const T* a, const T* b) {
-    if (a->label.layer_height != b->label.layer_height) return a->label.layer_height > b->label.layer_height;
+    if (a->label.layer_height != b->label.layer_height)
+      return a->label.layer_height > b->label.layer_height;
     if (a->label.box_x != b->label.box_x) return a->label.box_x < b->label.box_x;
     return a->label.theta_deg < b->label.theta_deg;
   });
@@ -143,7 +146,8 @@ std::vector<const T*> by_label(const std::vector<T>& rows) {
 std::string bulk_table(const ReportData& data) {
   if (data.bulk.empty()) return "<p>No steady-state bulk averages in the catalog.</p>\n";
   std::ostringstream out;
-  out << "<div class=\"wide\"><table>\n<tr><th>θ [°]</th><th>L<sub>y</sub> [d]</th><th>base [d]</th>"
+  out << "<div class=\"wide\"><table>\n<tr><th>θ [°]</th><th>L<sub>y</sub> [d]</th><th>base "
+         "[d]</th>"
          "<th>I</th><th>φ</th><th>h<sub>bulk</sub> [d]</th><th>v<sub>slip</sub> [√(gd)]</th>"
          "<th>KE [mgd]</th><th>T<sub>95</sub> [√(d/g)]</th></tr>\n";
   for (const auto* b : by_label(data.bulk)) {
@@ -165,9 +169,10 @@ std::string run_table(const ReportData& data) {
          "<th>wall time [s]</th><th>particle-steps/s</th></tr>\n";
   for (const auto& r : data.runs) {
     out << "<tr>" << cell(html_escape(r.stage), true) << cell(html_escape(r.label.run_id), true)
-        << cell(number(r.label.theta_deg)) << cell(number(r.label.layer_height)) << cell(box_text(r.label))
-        << "<td class=\"text status-" << html_escape(r.status) << "\">" << html_escape(r.status) << "</td>"
-        << cell(number(r.wall_time_s, 5)) << cell(number(r.particle_steps_per_s, 4)) << "</tr>\n";
+        << cell(number(r.label.theta_deg)) << cell(number(r.label.layer_height))
+        << cell(box_text(r.label)) << "<td class=\"text status-" << html_escape(r.status) << "\">"
+        << html_escape(r.status) << "</td>" << cell(number(r.wall_time_s, 5))
+        << cell(number(r.particle_steps_per_s, 4)) << "</tr>\n";
   }
   out << "</table></div>\n";
   return out.str();
@@ -181,17 +186,39 @@ std::string pareto_table(const ReportData& data) {
     }
   }
   if (quantities.empty()) return "";
+  const auto within = [](const AccuracyPoint& p) { return std::isfinite(p.z) && p.z <= 2.0; };
   std::ostringstream out;
-  out << "<table><caption>Pareto fronts of the accuracy study</caption>\n<tr><th class=\"text\">"
-         "quantity</th><th class=\"text\">configuration</th><th>cost [CPU s]</th><th>relative error</th></tr>\n";
+  out << "<div class=\"tables\">\n<table><caption>Pareto fronts of the accuracy study (deviation: "
+         "relative for I, φ, μ; absolute for N1/P, N2/P)</caption>\n"
+         "<tr><th class=\"text\">quantity</th><th class=\"text\">configuration</th>"
+         "<th>cost [CPU s]</th><th>deviation</th><th>z</th></tr>\n";
   for (const auto& q : quantities) {
     for (std::size_t k : pareto_front(data.accuracy, q)) {
       const auto& p = data.accuracy[k];
       out << "<tr>" << cell(enhanced_to_html(q), true) << cell(html_escape(p.configuration), true)
-          << cell(number(p.cost_s)) << cell(number(p.relative_error, 3)) << "</tr>\n";
+          << cell(number(p.cost_s)) << cell(number(p.relative_error, 3)) << cell(number(p.z, 2))
+          << "</tr>\n";
     }
   }
-  out << "</table>\n";
+  out << "</table>\n<table><caption>The cheapest configuration within its statistical error "
+         "(z ≤ 2)</caption>\n<tr><th class=\"text\">quantity</th><th class=\"text\">"
+         "configuration</th><th>cost [CPU s]</th><th>deviation</th><th>z</th></tr>\n";
+  for (const auto& q : quantities) {
+    const AccuracyPoint* cheapest = nullptr;
+    for (const auto& p : data.accuracy) {
+      if (p.quantity == q && within(p) && std::isfinite(p.cost_s) &&
+          (!cheapest || p.cost_s < cheapest->cost_s)) {
+        cheapest = &p;
+      }
+    }
+    out << "<tr>" << cell(enhanced_to_html(q), true)
+        << (cheapest ? cell(html_escape(cheapest->configuration), true) +
+                           cell(number(cheapest->cost_s)) +
+                           cell(number(cheapest->relative_error, 3)) + cell(number(cheapest->z, 2))
+                     : cell("none within its error", true) + cell("") + cell("") + cell(""))
+        << "</tr>\n";
+  }
+  out << "</table>\n</div>\n";
   return out.str();
 }
 
@@ -201,11 +228,20 @@ std::string html_escape(const std::string& text) {
   std::string out;
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -241,22 +277,28 @@ std::string html_page(const ReportData& data, const std::vector<FigureSection>& 
   out << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
       << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>"
       << html_escape(data.title) << "</title>\n<style>" << kStyle << "</style>\n</head>\n<body>\n"
-      << "<header><h1>" << html_escape(data.title) << "</h1>\n<p class=\"caption\">Granular chute flow "
+      << "<header><h1>" << html_escape(data.title)
+      << "</h1>\n<p class=\"caption\">Granular chute flow "
       << "rheology after Patro &amp; Tripathi. Units: lengths d, times √(d/g), velocities √(gd), "
       << "stresses mg/d², energies mgd. " << data.runs.size() << " stage runs, " << data.bulk.size()
       << " steady flows, " << data.fits.size() << " fitted laws.</p></header>\n"
       << "<nav><ol>\n<li><a href=\"#tables\">Fitted parameters</a></li>\n";
   for (const auto& s : sections) {
-    out << "<li><a href=\"#" << html_escape(s.id) << "\">" << enhanced_to_html(s.heading) << "</a></li>\n";
+    out << "<li><a href=\"#" << html_escape(s.id) << "\">" << enhanced_to_html(s.heading)
+        << "</a></li>\n";
   }
-  out << "<li><a href=\"#bulk\">Bulk table</a></li>\n<li><a href=\"#runs\">Runs</a></li>\n</ol></nav>\n"
+  out << "<li><a href=\"#bulk\">Bulk table</a></li>\n<li><a "
+         "href=\"#runs\">Runs</a></li>\n</ol></nav>\n"
       << "<section id=\"tables\">\n<h2>Fitted parameters beside the paper's (Tables I–IV)</h2>\n"
-      << "<p class=\"caption\">Standard errors from the fit's covariance; the paper gives none.</p>\n"
+      << "<p class=\"caption\">Standard errors from the fit's covariance; the paper gives "
+         "none.</p>\n"
       << fit_tables(data) << "</section>\n"
-      << figures_html(sections, figure_folder, style)
-      << "<section id=\"pareto\">\n" << pareto_table(data) << "</section>\n"
-      << "<section id=\"bulk\">\n<h2>Steady bulk flows</h2>\n" << bulk_table(data) << "</section>\n"
-      << "<section id=\"runs\">\n<h2>Runs</h2>\n" << run_table(data) << "</section>\n"
+      << figures_html(sections, figure_folder, style) << "<section id=\"pareto\">\n"
+      << pareto_table(data) << "</section>\n"
+      << "<section id=\"bulk\">\n<h2>Steady bulk flows</h2>\n"
+      << bulk_table(data) << "</section>\n"
+      << "<section id=\"runs\">\n<h2>Runs</h2>\n"
+      << run_table(data) << "</section>\n"
       << "<footer>Drawn by chuteflow with gnuplot.</footer>\n</body>\n</html>\n";
   return out.str();
 }

@@ -15,9 +15,9 @@ namespace chuteflow::pipeline::report {
 namespace {
 
 // Black and red first, as the paper marks its 40d and 20d runs; then a colour-blind-safe cycle.
-constexpr std::array<const char*, 11> kPalette = {
-    "#000000", "#d62728", "#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd",
-    "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f"};
+constexpr std::array<const char*, 11> kPalette = {"#000000", "#d62728", "#1f77b4", "#2ca02c",
+                                                  "#ff7f0e", "#9467bd", "#8c564b", "#e377c2",
+                                                  "#17becf", "#bcbd22", "#7f7f7f"};
 
 std::string colour_of(int index) {
   const auto n = static_cast<int>(kPalette.size());
@@ -37,9 +37,15 @@ std::size_t required_columns(SeriesStyle style) {
 std::string range_of(const Axis& axis) {
   std::ostringstream out;
   out << std::setprecision(10) << '[';
-  if (axis.min) out << *axis.min; else out << '*';
+  if (axis.min)
+    out << *axis.min;
+  else
+    out << '*';
   out << ':';
-  if (axis.max) out << *axis.max; else out << '*';
+  if (axis.max)
+    out << *axis.max;
+  else
+    out << '*';
   out << ']';
   return out.str();
 }
@@ -78,7 +84,8 @@ void write_text(const std::filesystem::path& path, const std::string& text) {
   if (!out) throw ReportIoError(path.string() + ": cannot write");
 }
 
-std::string preamble(const Plot& plot, const std::filesystem::path& output, const PlotStyle& style) {
+std::string preamble(const Plot& plot, const std::filesystem::path& output,
+                     const PlotStyle& style) {
   std::ostringstream out;
   out << "set encoding utf8\n"
       << "set terminal pngcairo size " << style.width_px << ',' << style.height_px
@@ -106,9 +113,12 @@ bool Plot::has_data() const {
 std::string gnuplot_quote(const std::string& text) {
   std::string quoted = "'";
   for (char c : text) {
-    if (c == '\'') quoted += "''";
-    else if (c == '\n') quoted += ' ';
-    else quoted += c;
+    if (c == '\'')
+      quoted += "''";
+    else if (c == '\n')
+      quoted += ' ';
+    else
+      quoted += c;
   }
   return quoted + "'";
 }
@@ -122,7 +132,10 @@ std::string gnuplot_data(const Plot& plot) {
       for (std::size_t c = 0; c < s.columns.size(); ++c) {
         const double v = s.columns[c][r];
         out << (c ? " " : "");
-        if (std::isfinite(v)) out << v; else out << "NaN";
+        if (std::isfinite(v))
+          out << v;
+        else
+          out << "NaN";
       }
       out << '\n';
     }
@@ -136,7 +149,8 @@ std::string gnuplot_script(const Plot& plot, const std::filesystem::path& data_f
   std::ostringstream out;
   out << preamble(plot, output, style);
   if (!plot.has_data()) {
-    const std::string reason = plot.no_data_reason.empty() ? "nothing to plot" : plot.no_data_reason;
+    const std::string reason =
+        plot.no_data_reason.empty() ? "nothing to plot" : plot.no_data_reason;
     out << "unset key\nunset tics\nunset border\nunset xlabel\nunset ylabel\n"
         << "set object 1 rectangle from graph 0.02,0.04 to graph 0.98,0.96 fillcolor rgb '#f4f4f4' "
            "fillstyle solid 1.0 border lc rgb '#999999' lw 1\n"
@@ -149,7 +163,10 @@ std::string gnuplot_script(const Plot& plot, const std::filesystem::path& data_f
       << "set ylabel " << gnuplot_quote(plot.y.label) << '\n'
       << "set grid lc rgb '#e0e0e0'\n"
       << "set key outside right top vertical Left reverse box lc rgb '#bbbbbb' spacing 1.15\n"
-      << "set bars small\n";
+      << "set bars small\n"
+      // Autoscaled ranges get a margin, so that points at the ends of the data are not drawn
+      // on the frame (fixed ranges ignore offsets).
+      << "set offsets graph 0.04, graph 0.04, graph 0.04, graph 0.04\n";
   if (plot.x.log_scale) out << "set logscale x\nset format x '10^{%L}'\n";
   if (plot.y.log_scale) out << "set logscale y\nset format y '10^{%L}'\n";
   out << "set xrange " << range_of(plot.x) << "\nset yrange " << range_of(plot.y) << '\n';

@@ -17,7 +17,7 @@ inline constexpr double kMissing = std::numeric_limits<double>::quiet_NaN();
 
 /// Which flow a record belongs to: its inclination, settled layer height and base size.
 struct RunLabel {
-  std::string run_id;         // the catalog's key for the flow run
+  std::string run_id;  // the catalog's key for the flow run
   double theta_deg = kMissing;
   double layer_height = kMissing;  // settled layer height L_y at t = 0 [d]
   double box_x = kMissing;         // base length along the flow [d]
@@ -97,14 +97,14 @@ struct LawFit {
 /// Steady profiles across the layer of one run, DEM or predicted, on the grid y.
 struct Profile {
   RunLabel label;
-  std::vector<double> y;                // [d]
-  std::vector<double> velocity_x;       // [sqrt(g d)]
+  std::vector<double> y;           // [d]
+  std::vector<double> velocity_x;  // [sqrt(g d)]
   std::vector<double> solids_fraction;
   std::vector<double> inertial_number;
-  std::vector<double> pressure;         // P = tr(sigma)/3 [m g / d^2]
-  std::vector<double> shear_stress;     // tau_yx [m g / d^2]
-  std::vector<double> n1;               // sigma_xx - sigma_yy [m g / d^2]
-  std::vector<double> n2;               // sigma_yy - sigma_zz [m g / d^2]
+  std::vector<double> pressure;      // P = tr(sigma)/3 [m g / d^2]
+  std::vector<double> shear_stress;  // tau_yx [m g / d^2]
+  std::vector<double> n1;            // sigma_xx - sigma_yy [m g / d^2]
+  std::vector<double> n2;            // sigma_yy - sigma_zz [m g / d^2]
 };
 
 /// A steady bulk flow predicted from fitted laws at one inclination.
@@ -132,10 +132,11 @@ struct Spectrum {
 
 /// One configuration of the speed-accuracy study: its cost and its error for one quantity.
 struct AccuracyPoint {
-  std::string quantity;       // e.g. "I", "phi", "v_x"
-  std::string configuration;  // e.g. "dt=tc/25, 4000 particles"
-  double cost_s = kMissing;   // CPU seconds of the configuration's flow
-  double relative_error = kMissing;
+  std::string quantity;              // e.g. "I", "phi", "v_x"
+  std::string configuration;         // e.g. "dt=tc/25, 4000 particles"
+  double cost_s = kMissing;          // CPU seconds of the configuration's flow to its steady result
+  double relative_error = kMissing;  // |x - x_ref| / |x_ref| (absolute |x - x_ref| for N1/P, N2/P)
+  double z = kMissing;  // |x - x_ref| / sqrt(s^2 + s_ref^2): within its statistical error if <= 2
 };
 
 struct ReportData {

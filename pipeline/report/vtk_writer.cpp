@@ -114,7 +114,8 @@ void write_vtk_snapshot(const dem::ParticleFrame& frame, const std::filesystem::
                         const VtkSnapshotOptions& options) {
   options.validate();
   const std::size_t n = frame.position.size();
-  if (frame.velocity.size() != n || frame.angular_velocity.size() != n || frame.radius.size() != n) {
+  if (frame.velocity.size() != n || frame.angular_velocity.size() != n ||
+      frame.radius.size() != n) {
     throw ReportIoError(path.string() +
                         ": frame arrays differ in length (position, velocity, angular_velocity, "
                         "radius must all have one entry per particle)");
@@ -201,6 +202,20 @@ VtkSnapshotSeries::VtkSnapshotSeries(std::filesystem::path folder, std::string s
     : folder_(std::move(folder)), stem_(std::move(stem)), options_(options) {
   options_.validate();
   std::filesystem::create_directories(folder_);
+}
+
+void VtkSnapshotSeries::keep_until(double time) {
+  entries_.clear();
+  std::ifstream file(index_path());
+  if (!file) return;
+  try {
+    for (const nlohmann::json& entry : nlohmann::json::parse(file).at("files")) {
+      const double t = entry.at("time").get<double>();
+      if (t <= time) entries_.push_back({entry.at("name").get<std::string>(), t});
+    }
+  } catch (const nlohmann::json::exception& error) {
+    throw ReportIoError(index_path().string() + ": not a VTK series index (" + error.what() + ")");
+  }
 }
 
 std::filesystem::path VtkSnapshotSeries::index_path() const {

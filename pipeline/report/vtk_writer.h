@@ -34,7 +34,8 @@ struct VtkSnapshotOptions {
 /// particles acts on both, with opposite signs).
 std::vector<double> contact_force_magnitude(const dem::ParticleFrame& frame);
 
-/// Writes one frame as a legacy-VTK PolyData file. Throws ReportIoError if the file cannot be written.
+/// Writes one frame as a legacy-VTK PolyData file. Throws ReportIoError if the file cannot be
+/// written.
 void write_vtk_snapshot(const dem::ParticleFrame& frame, const std::filesystem::path& path,
                         const VtkSnapshotOptions& options = {});
 
@@ -65,7 +66,12 @@ void write_vtk_series_index(const std::filesystem::path& path,
 /// rewritten after every snapshot so that a run stopped early still leaves a loadable series.
 class VtkSnapshotSeries {
  public:
-  VtkSnapshotSeries(std::filesystem::path folder, std::string stem, VtkSnapshotOptions options = {});
+  VtkSnapshotSeries(std::filesystem::path folder, std::string stem,
+                    VtkSnapshotOptions options = {});
+
+  /// A resumed run: keep the snapshots of the folder's index up to `time` (those the run before
+  /// the checkpoint wrote); later ones are overwritten. Throws ReportIoError for a bad index.
+  void keep_until(double time);
 
   /// Writes the frame as the next snapshot and returns its path.
   std::filesystem::path write(const dem::ParticleFrame& frame);

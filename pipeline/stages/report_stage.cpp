@@ -47,12 +47,17 @@ StageReport run_report(const StageRequest& request, StageContext& context,
   report::ReportFilter filter;
   filter.title = "chuteflow: " + request.config.value("workflow", request.label);
   for (std::int64_t id : ids) filter.executions.push_back(db::ExecutionId{id});
+  // The accuracy study is no stage: its points are read from the study's results file (relative
+  // to the folder the runner was started in, the repository root for the quickstart).
+  filter.accuracy_points =
+      request.config.value("accuracy_points", std::string(kDefaultAccuracyPoints));
 
   db::Catalog& catalog = context.catalogs.primary();
   report.execution = catalog.begin_execution(resolution.key);
   try {
     const report::ReportData data = report::load_report_data(results, filter);
-    const report::ReportSummary summary = report::write_report(data, output, report::ReportOptions{});
+    const report::ReportSummary summary =
+        report::write_report(data, output, report::ReportOptions{});
     std::ifstream page(summary.html, std::ios::binary);
     std::stringstream bytes;
     bytes << page.rdbuf();

@@ -7,6 +7,10 @@
 
 namespace chuteflow::pipeline {
 
+/// Where the report looks for the accuracy study's points unless request.config.accuracy_points
+/// says otherwise (bench/accuracy/combine.py writes it).
+inline constexpr const char* kDefaultAccuracyPoints = "bench/accuracy/results/accuracy_points.json";
+
 /// Writes the report to request.config.output (relative to the working directory) from the
 /// results in `results` (the main catalog; on a cluster the execution itself goes to a shard).
 StageReport run_report(const StageRequest& request, StageContext& context,

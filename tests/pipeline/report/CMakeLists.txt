@@ -24,4 +24,4 @@ chuteflow_add_test(report_unit_test
   LIBS chuteflow::report nlohmann_json::nlohmann_json)
 chuteflow_add_test(report_catalog_test
   SOURCES ${report_test_dir}/catalog_loader_test.cpp
-  LIBS chuteflow::report chuteflow::db)
+  LIBS chuteflow::report chuteflow::db chuteflow::fit)

@@ -3,11 +3,14 @@
 #include "pipeline/report/catalog_loader.h"
 #include "pipeline/report/errors.h"
 
+#include "fit/predict.h"
+#include "fit/rheology.h"
+
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cmath>
 #include <fstream>
-#include <unistd.h>
 
 namespace chuteflow::pipeline::report {
 namespace {
@@ -15,7 +18,8 @@ namespace {
 class CatalogLoaderTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() / ("chuteflow-loader-" + std::to_string(::getpid()));
+    dir_ =
+        std::filesystem::temp_directory_path() / ("chuteflow-loader-" + std::to_string(::getpid()));
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
   }
@@ -36,13 +40,17 @@ TEST_F(CatalogLoaderTest, ReadsRunsSeriesBulkProfilesSpectraFitsAndPredictions) 
   auto catalog = db::Catalog::open(dir_ / "catalog.db");
 
   const std::string frames = "profile frames";
-  const auto frames_ref = catalog.store_artifact("profile_frames", std::as_bytes(std::span(frames)));
+  const auto frames_ref =
+      catalog.store_artifact("profile_frames", std::as_bytes(std::span(frames)));
   db::StageOutputs flow;
   flow.wall_time = 12.5;
   flow.particle_steps_per_second = 2.0e6;
   flow.artifacts.push_back({"profile_frames", frames_ref});
-  flow.time_series.push_back({"flow", {{"t", {0.0, 1.0, 2.0}}, {"ke", {0.0, 3.0, 4.0}},
-                                       {"y_com", {10.0, 10.5, 10.4}}, {"surface_height", {20.0, 21.0, 20.5}}}});
+  flow.time_series.push_back({"flow",
+                              {{"t", {0.0, 1.0, 2.0}},
+                               {"ke", {0.0, 3.0, 4.0}},
+                               {"y_com", {10.0, 10.5, 10.4}},
+                               {"surface_height", {20.0, 21.0, 20.5}}}});
   run(catalog, "flow", {{"theta_deg", 26.0}}, {}, flow);
 
   db::StageOutputs sample;
@@ -57,16 +65,20 @@ TEST_F(CatalogLoaderTest, ReadsRunsSeriesBulkProfilesSpectraFitsAndPredictions) 
   bulk.box_x = 20.0;
   bulk.box_z = 20.0;
   sample.bulk = bulk;
-  sample.scalars = {{"t95", {57.0, 0.0}}, {"steady_kinetic_energy", {38.0, 0.7}},
-                    {"h_bulk", {45.9, 0.3}}, {"slip_velocity", {0.3, 0.05}}};
-  sample.profiles.push_back({"steady", {1.0, 2.0}, {{"vx", {1.0, 2.0}, {0.1, 0.1}}, {"phi", {0.55, 0.54}, {0.0, 0.0}}}});
+  sample.scalars = {{"t95", {57.0, 0.0}},
+                    {"steady_kinetic_energy", {38.0, 0.7}},
+                    {"h_bulk", {45.9, 0.3}},
+                    {"slip_velocity", {0.3, 0.05}}};
+  sample.profiles.push_back(
+      {"steady", {1.0, 2.0}, {{"vx", {1.0, 2.0}, {0.1, 0.1}}, {"phi", {0.55, 0.54}, {0.0, 0.0}}}});
   sample.spectra.push_back({"y_com", {0.1, 0.2}, {0.01, 0.05}, 0.2, 0.1, "oscillating"});
   sample.spectra.push_back({"other", {0.1}, {0.0}, 0.1, 0.1, ""});
   const auto sample_id = run(catalog, "sample", {{"window", 100}}, {frames_ref.hash}, sample);
 
   db::StageOutputs fit;
   db::FitResult result;
-  result.laws.push_back({"n1_over_p", "n1_linear", {{"A", 0.2, 0.01, true}, {"B", -0.003, 0.002, true}}, {}});
+  result.laws.push_back(
+      {"n1_over_p", "n1_linear", {{"A", 0.2, 0.01, true}, {"B", -0.003, 0.002, true}}, {}});
   result.covariance = {1e-4, 0.0, 0.0, 4e-6};
   result.runs = {sample_id};
   fit.fit = result;
@@ -74,8 +86,13 @@ TEST_F(CatalogLoaderTest, ReadsRunsSeriesBulkProfilesSpectraFitsAndPredictions) 
   // A later fit with another friction law: its laws join the first fit's, none is dropped.
   db::StageOutputs later;
   db::FitResult jfp;
-  jfp.laws.push_back({"mu", "jfp", {{"mu_s", 0.38, 0.01, true}, {"mu_2", 0.9, 0.02, true}, {"I0", 0.5, 0.05, true}}, {}});
-  jfp.laws.push_back({"n1_over_p", "n1_linear", {{"A", 0.3, 0.01, true}, {"B", 0.0, 0.002, true}}, {}});
+  jfp.laws.push_back(
+      {"mu",
+       "jfp",
+       {{"mu_s", 0.38, 0.01, true}, {"mu_2", 0.9, 0.02, true}, {"I0", 0.5, 0.05, true}},
+       {}});
+  jfp.laws.push_back(
+      {"n1_over_p", "n1_linear", {{"A", 0.3, 0.01, true}, {"B", 0.0, 0.002, true}}, {}});
   // Row-major 5 x 5: the JFP block (3 x 3) first, then n1_linear's (2 x 2) with a covariance.
   jfp.covariance.assign(25, 0.0);
   for (int k = 0; k < 3; ++k) jfp.covariance[k * 5 + k] = 1e-4;
@@ -95,8 +112,8 @@ TEST_F(CatalogLoaderTest, ReadsRunsSeriesBulkProfilesSpectraFitsAndPredictions) 
   prediction.compared_run = sample_id;
   prediction.profiles.push_back({"predicted", {1.0, 2.0}, {{"vx", {1.1, 2.1}, {0.0, 0.0}}}});
   predict.predictions.push_back(prediction);
-  run(catalog, "predict", {{"laws", "patro2024"}, {"options", {{"normal_stress_differences", false}}}}, {},
-      predict);
+  run(catalog, "predict",
+      {{"laws", "patro2024"}, {"options", {{"normal_stress_differences", false}}}}, {}, predict);
 
   const ReportData data = load_report_data(catalog);
   ASSERT_EQ(data.runs.size(), 5u);
@@ -123,7 +140,8 @@ TEST_F(CatalogLoaderTest, ReadsRunsSeriesBulkProfilesSpectraFitsAndPredictions) 
 
   ASSERT_EQ(data.profiles.size(), 1u);
   EXPECT_EQ(data.profiles[0].velocity_x, (std::vector<double>{1.0, 2.0}));
-  EXPECT_TRUE(std::isnan(data.profiles[0].pressure[0])) << "a field the sample did not store is missing";
+  EXPECT_TRUE(std::isnan(data.profiles[0].pressure[0]))
+      << "a field the sample did not store is missing";
   ASSERT_EQ(data.spectra.size(), 1u) << "only the report's three signals are kept";
   EXPECT_EQ(data.spectra[0].dominant_frequency, 0.2);
 
@@ -142,7 +160,12 @@ TEST_F(CatalogLoaderTest, ReadsRunsSeriesBulkProfilesSpectraFitsAndPredictions) 
   EXPECT_NEAR(n1.curve.upper.front() - n1.curve.y.front(),
               1.96 * std::sqrt(i * i * 1e-4 + 2.0 * i * 2e-5 + 4e-6), 1e-9);
 
-  ASSERT_EQ(data.predictions.size(), 1u);
+  // The recorded prediction, then its counterpart with N1 and N2 computed from the paper's laws
+  // for Fig. 14 (the fits here have no fit_result artifact, so they add none).
+  ASSERT_EQ(data.predictions.size(), 2u);
+  EXPECT_TRUE(data.predictions[1].with_normal_stress_differences);
+  EXPECT_EQ(data.predictions[1].laws, "patro2024");
+  EXPECT_EQ(data.predictions[1].theta_deg, 26.0);
   EXPECT_EQ(data.predictions[0].model, "mk");
   EXPECT_EQ(data.predictions[0].laws, "patro2024");
   EXPECT_FALSE(data.predictions[0].with_normal_stress_differences);
@@ -165,6 +188,38 @@ TEST_F(CatalogLoaderTest, ReadsTheAccuracyStudysPoints) {
   EXPECT_TRUE(std::isnan(data.accuracy[1].relative_error));
   std::ofstream(points) << "{\"not\": \"a list\"}";
   EXPECT_THROW(load_report_data(catalog, {"study", {}, points}), ReportIoError);
+}
+
+TEST_F(CatalogLoaderTest, CompletesFig14WithThePredictionsWithoutNormalStressDifferences) {
+  auto catalog = db::Catalog::open(dir_ / "fig14.db");
+  // The workflow recorded only the paper's laws with N1 and N2 at 30 deg, H_min = 20.
+  const fit::BulkPrediction with = fit::predict_bulk(fit::patro2024(), fit::Scene{30.0, 20.0, 0.0});
+  ASSERT_TRUE(with.state.has_value());
+  db::StageOutputs predict;
+  db::Prediction row;
+  row.theta_deg = 30.0;
+  row.inputs = {{"laws", "patro2024"}, {"settled_height", 20.0}};
+  row.outcome = "steady";
+  row.inertial_number = with.state->inertial;
+  predict.predictions.push_back(row);
+  run(catalog, "predict",
+      {{"laws", "patro2024"}, {"theta_deg", 30.0}, {"options", nlohmann::json::object()}}, {},
+      predict);
+
+  const ReportData data = load_report_data(catalog, {"fig14", {}, {}});
+  ASSERT_EQ(data.predictions.size(), 2u);
+  const BulkPrediction& without = data.predictions[1];
+  EXPECT_FALSE(without.with_normal_stress_differences);
+  EXPECT_EQ(without.laws, "patro2024");
+  EXPECT_EQ(without.model, "mk");
+  EXPECT_EQ(without.theta_deg, 30.0);
+  fit::PredictOptions no_nsd;
+  no_nsd.normal_stress_differences = false;
+  const auto expected = fit::predict_bulk(fit::patro2024(), fit::Scene{30.0, 20.0, 0.0}, no_nsd);
+  ASSERT_TRUE(expected.state.has_value());
+  EXPECT_DOUBLE_EQ(without.inertial_number, expected.state->inertial);
+  // Without N1 and N2 the pressure factor k = 1: another bulk balance, another I (Fig. 14's point).
+  EXPECT_GT(std::abs(without.inertial_number - with.state->inertial), 0.01);
 }
 
 TEST_F(CatalogLoaderTest, AnEmptyCatalogGivesEmptyData) {

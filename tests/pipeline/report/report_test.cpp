@@ -1,9 +1,9 @@
 // The report drawn from synthetic data and from no data: every figure is a real, non-blank PNG;
 // figures with data show coloured series, figures without say "no data"; the page shows them all.
+#include "pipeline/report/report.h"
 #include "pipeline/report/errors.h"
 #include "pipeline/report/figures.h"
 #include "pipeline/report/html_page.h"
-#include "pipeline/report/report.h"
 
 #include "png_inspect.h"
 #include "synthetic_report.h"
@@ -11,21 +11,24 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
 #include <regex>
 #include <set>
 #include <string>
-#include <unistd.h>
 
 namespace chuteflow::pipeline::report {
 namespace {
 
 using testing::inspect_png;
 
-// With CHUTEFLOW_REPORT_TEST_KEEP set, the reports are left in the temporary folder to be looked at.
-bool keep_output() { return std::getenv("CHUTEFLOW_REPORT_TEST_KEEP") != nullptr; }
+// With CHUTEFLOW_REPORT_TEST_KEEP set, the reports are left in the temporary folder to be looked
+// at.
+bool keep_output() {
+  return std::getenv("CHUTEFLOW_REPORT_TEST_KEEP") != nullptr;
+}
 
 std::filesystem::path fresh_dir(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() /
@@ -42,7 +45,8 @@ std::string read_text(const std::filesystem::path& path) {
 std::set<std::string> image_sources(const std::string& html) {
   std::set<std::string> sources;
   const std::regex img("<img src=\"([^\"]+)\"");
-  for (auto it = std::sregex_iterator(html.begin(), html.end(), img); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), img); it != std::sregex_iterator();
+       ++it) {
     sources.insert((*it)[1]);
   }
   return sources;
@@ -97,13 +101,13 @@ ReportSummary* EmptyReportTest::summary_ = nullptr;
 TEST_F(FullReportTest, WritesThePapersFigures) {
   std::set<std::string> sections;
   for (const auto& f : summary_->figures) sections.insert(f.section_id);
-  for (const char* s : {"fig03", "fig04", "profiles_L40_low", "profiles_L40_high", "profiles_L20_low",
-                        "profiles_L20_high", "fig13", "fig14", "fig15", "fig16", "fig17", "fig18",
-                        "fig19", "accuracy"}) {
+  for (const char* s : {"fig03", "fig04", "profiles_L40_low", "profiles_L40_high",
+                        "profiles_L20_low", "profiles_L20_high", "fig13", "fig14", "fig15", "fig16",
+                        "fig17", "fig18", "fig19", "accuracy"}) {
     EXPECT_TRUE(sections.count(s)) << s;
   }
-  // 4 + 4 + 4 x 7 profiles + 4 + 2 + 2 + 2 + 3 + 3 + 4 + 1 panels.
-  EXPECT_EQ(summary_->figures.size(), 57u);
+  // 4 + 4 + 4 x 7 profiles + 4 + 2 + 2 + 2 + 3 + 3 + 4 + 5 panels.
+  EXPECT_EQ(summary_->figures.size(), 61u);
 }
 
 TEST_F(FullReportTest, EveryFigureIsADrawnPng) {
@@ -149,8 +153,12 @@ void expect_page_references_every_figure(const ReportSummary& summary) {
   EXPECT_EQ(image_sources(html), expected);
 }
 
-TEST_F(FullReportTest, ThePageReferencesEveryFigure) { expect_page_references_every_figure(*summary_); }
-TEST_F(EmptyReportTest, ThePageReferencesEveryFigure) { expect_page_references_every_figure(*summary_); }
+TEST_F(FullReportTest, ThePageReferencesEveryFigure) {
+  expect_page_references_every_figure(*summary_);
+}
+TEST_F(EmptyReportTest, ThePageReferencesEveryFigure) {
+  expect_page_references_every_figure(*summary_);
+}
 
 TEST_F(EmptyReportTest, ThePageSaysWhyAFigureHasNoData) {
   const auto html = read_text(summary_->html);

@@ -11,10 +11,18 @@ namespace chuteflow::pipeline::report::testing {
 namespace {
 
 // The paper's laws and parameters (Tables I-IV).
-double mk(double i, std::span<const double> p) { return p[0] + (p[1] - p[2] * i) / (1.0 + p[3] / i); }
-double phi_law(double i, std::span<const double> p) { return p[0] - p[1] * std::pow(i, p[2]); }
-double n1_law(double i, std::span<const double> p) { return p[0] * i + p[1]; }
-double n2_law(double i, std::span<const double> p) { return p[0] * i * i + p[1] * i + p[2]; }
+double mk(double i, std::span<const double> p) {
+  return p[0] + (p[1] - p[2] * i) / (1.0 + p[3] / i);
+}
+double phi_law(double i, std::span<const double> p) {
+  return p[0] - p[1] * std::pow(i, p[2]);
+}
+double n1_law(double i, std::span<const double> p) {
+  return p[0] * i + p[1];
+}
+double n2_law(double i, std::span<const double> p) {
+  return p[0] * i * i + p[1] * i + p[2];
+}
 
 struct Law {
   const char* name;
@@ -26,12 +34,15 @@ struct Law {
 };
 
 RunLabel label(double theta, double height, double box) {
-  return {"flow-" + std::to_string(static_cast<int>(theta)) + "-L" + std::to_string(static_cast<int>(height)) +
-              "-B" + std::to_string(static_cast<int>(box)),
+  return {"flow-" + std::to_string(static_cast<int>(theta)) + "-L" +
+              std::to_string(static_cast<int>(height)) + "-B" +
+              std::to_string(static_cast<int>(box)),
           theta, height, box, box};
 }
 
-double bulk_inertial_number(double theta) { return 0.12 + 0.09 * (theta - 22.0); }
+double bulk_inertial_number(double theta) {
+  return 0.12 + 0.09 * (theta - 22.0);
+}
 
 }  // namespace
 
@@ -39,10 +50,25 @@ ReportData synthetic_report_data() {
   std::mt19937 random(20261213);
   std::normal_distribution<double> noise(0.0, 1.0);
   const std::vector<Law> laws = {
-      {"mk", RheologyQuantity::kFriction, mk, {"mu_s", "c1", "c2", "I0"}, {0.383, 0.821, 0.131, 1.002}, 0.03},
-      {"phi_power", RheologyQuantity::kSolidsFraction, phi_law, {"phi_max", "a", "alpha"}, {0.595, 0.137, 0.797}, 0.02},
+      {"mk",
+       RheologyQuantity::kFriction,
+       mk,
+       {"mu_s", "c1", "c2", "I0"},
+       {0.383, 0.821, 0.131, 1.002},
+       0.03},
+      {"phi_power",
+       RheologyQuantity::kSolidsFraction,
+       phi_law,
+       {"phi_max", "a", "alpha"},
+       {0.595, 0.137, 0.797},
+       0.02},
       {"n1_linear", RheologyQuantity::kN1OverP, n1_law, {"A", "B"}, {0.217, -0.003}, 0.05},
-      {"n2_quadratic", RheologyQuantity::kN2OverP, n2_law, {"F", "G", "H"}, {-0.078, 0.23, 0.132}, 0.05},
+      {"n2_quadratic",
+       RheologyQuantity::kN2OverP,
+       n2_law,
+       {"F", "G", "H"},
+       {-0.078, 0.23, 0.132},
+       0.05},
   };
 
   ReportData data;
@@ -52,7 +78,8 @@ ReportData synthetic_report_data() {
     std::vector<double> covariance(law.values.size() * law.values.size(), 0.0);
     for (std::size_t k = 0; k < law.values.size(); ++k) {
       const double se = law.relative_error * std::abs(law.values[k]);
-      fit.parameters.push_back({law.names[k], law.values[k] * (1.0 + 0.5 * law.relative_error), se});
+      fit.parameters.push_back(
+          {law.names[k], law.values[k] * (1.0 + 0.5 * law.relative_error), se});
       covariance[k * law.values.size() + k] = se * se;
     }
     fit.curve = sample_with_band(law.function, law.values, covariance, {0.05, 2.1, 80, 1.96});
@@ -64,7 +91,8 @@ ReportData synthetic_report_data() {
     double box;
     double theta_max;
   };
-  const Case cases[] = {{40.0, 20.0, 42.0}, {20.0, 20.0, 38.0}, {40.0, 15.0, 38.0}, {40.0, 30.0, 38.0}};
+  const Case cases[] = {
+      {40.0, 20.0, 42.0}, {20.0, 20.0, 38.0}, {40.0, 15.0, 38.0}, {40.0, 30.0, 38.0}};
   for (const auto& c : cases) {
     const double theta_min = c.box == 20.0 ? 22.0 : 38.0;
     for (double theta = theta_min; theta <= c.theta_max; theta += 2.0) {
@@ -81,19 +109,26 @@ ReportData synthetic_report_data() {
       for (double t = 0.0; t <= s.steady_from + 250.0; t += 0.5) {
         const double wave = std::sin(2.0 * std::numbers::pi * frequency * t);
         s.time.push_back(t);
-        s.kinetic_energy.push_back(ke * (1.0 - std::exp(-3.0 * t / s.steady_from)) * (1.0 + 0.01 * wave));
+        s.kinetic_energy.push_back(ke * (1.0 - std::exp(-3.0 * t / s.steady_from)) *
+                                   (1.0 + 0.01 * wave));
         s.y_com.push_back(0.5 * h + 0.02 * (theta - 20.0) * wave);
         s.bulk_height.push_back(h + 0.05 * (theta - 20.0) * wave);
       }
       data.series.push_back(s);
 
       const double slip = theta > 30 ? 0.8 * (theta - 30.0) : 0.05 * (theta - 20.0);
-      data.bulk.push_back({l, {i, 0.01 * i}, {phi, 0.004}, {h, 0.3}, {slip, 0.05}, {ke, 0.02 * ke},
+      data.bulk.push_back({l,
+                           {i, 0.01 * i},
+                           {phi, 0.004},
+                           {h, 0.3},
+                           {slip, 0.05},
+                           {ke, 0.02 * ke},
                            0.95 * s.steady_from});
 
       for (int bin = 0; bin < 6; ++bin) {
         const double local_i = i * (1.0 + 0.03 * noise(random));
-        data.rheology.push_back({l, local_i, mk(local_i, laws[0].values) * (1.0 + 0.01 * noise(random)),
+        data.rheology.push_back({l, local_i,
+                                 mk(local_i, laws[0].values) * (1.0 + 0.01 * noise(random)),
                                  phi_law(local_i, laws[1].values) + 0.003 * noise(random),
                                  n1_law(local_i, laws[2].values) + 0.01 * noise(random),
                                  n2_law(local_i, laws[3].values) + 0.01 * noise(random)});
@@ -121,15 +156,16 @@ ReportData synthetic_report_data() {
       data.profiles.push_back(dem);
       data.predicted_profiles.push_back(predicted);
 
-      const SpectrumQuantity quantities[] = {SpectrumQuantity::kCentreOfMass, SpectrumQuantity::kBulkHeight,
+      const SpectrumQuantity quantities[] = {SpectrumQuantity::kCentreOfMass,
+                                             SpectrumQuantity::kBulkHeight,
                                              SpectrumQuantity::kKineticEnergy};
       for (auto q : quantities) {
         Spectrum spectrum{l, q, {}, {}, frequency};
         for (double f = 0.005; f <= 1.0; f += 0.005) {
           const double width = 0.01;
           spectrum.frequency.push_back(f);
-          spectrum.amplitude.push_back(0.01 * (theta - 20.0) /
-                                       (1.0 + std::pow((f - frequency) / width, 2)) + 0.002);
+          spectrum.amplitude.push_back(
+              0.01 * (theta - 20.0) / (1.0 + std::pow((f - frequency) / width, 2)) + 0.002);
         }
         data.spectra.push_back(spectrum);
       }
@@ -142,8 +178,8 @@ ReportData synthetic_report_data() {
           const double i = bulk_inertial_number(theta) * (with ? 1.02 : 0.85) *
                            (std::string(model) == "jfp" ? 0.95 : 1.0);
           const double phi = phi_law(i, laws[1].values);
-          data.predictions.push_back({std::string("all/") + model, model, with, theta, height, i, phi,
-                                      height * 0.595 / phi});
+          data.predictions.push_back({std::string("all/") + model, model, with, theta, height, i,
+                                      phi, height * 0.595 / phi});
         }
       }
     }
@@ -154,11 +190,13 @@ ReportData synthetic_report_data() {
     const double phi = phi_law(i, laws[1].values);
     data.predictions.push_back({"patro2024", "mk", true, theta, 40.0, i, phi, 40.0 * 0.595 / phi});
   }
-  for (const char* quantity : {"I", "phi", "v_x"}) {
+  for (const char* quantity : {"I", "phi", "mu", "N1/P", "N2/P"}) {
     for (int k = 0; k < 12; ++k) {
       const double cost = 10.0 * std::pow(2.0, k * 0.7 + 0.3 * noise(random));
+      // Every third configuration outside its error (z = 3), the others within (z = 1).
       data.accuracy.push_back({quantity, "config " + std::to_string(k), cost,
-                               0.5 / std::sqrt(cost) * std::exp(0.4 * noise(random))});
+                               0.5 / std::sqrt(cost) * std::exp(0.4 * noise(random)),
+                               k % 3 == 0 ? 3.0 : 1.0});
     }
   }
   return data;
