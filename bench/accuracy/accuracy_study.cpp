@@ -5,9 +5,15 @@
 //   accuracy_study --scan dt-fail --out DIR        largest stable dt per stiffness
 //   accuracy_study --scan angle|soft --out DIR     steep angles, very soft grains
 //   --full                                         the paper's scene instead of the reduced one
-//   --duration 300                                 another flow length for every variant
+//   --duration 300                                 the reference's flow length
+//   --target 0.03 --cap 400                        the variants' stop rule (see below)
 //
-// Each variant changes one setting of a reference scene. Variants that change only the
+// Each variant changes one setting of a reference scene. Results are steady-state comparisons:
+// the reference runs for its whole duration and is analysed by the sample stage's own rule
+// (steady window from the KE onset, block errors); every variant runs with that same rule as a
+// stop (pipeline::accuracy::run_flow_to_target): it ends once it is steady with error(I) <=
+// target I, or at the cap. The cost of a variant is therefore the cost of a steady result with a
+// given error bar. Variants that change only the
 // numerics of the flow (dt, skin, damping formula) reuse the reference's settled bed, cached in
 // DIR/reference-bed.bin, so that they differ from the reference in that setting alone. Costs are
 // the process CPU seconds of the flow (the machine is shared, so wall time measures the load as
@@ -33,6 +39,7 @@
 #include "dem/errors.h"
 #include "dem/serialization.h"
 #include "dem/time_step.h"
+#include "pipeline/accuracy/convergence.h"
 #include "pipeline/accuracy/flow_recorder.h"
 #include "pipeline/sample/analyze.h"
 #include "pipeline/sample/bulk.h"
@@ -52,7 +59,7 @@ struct Reference {
   double particles_per_area = 10.0;  // 360 particles on 6d x 6d: a layer of about 10d
   double young_modulus_pa = 1.0e6;
   double theta_deg = 25.0;
-  double duration = 100.0;
+  double duration = 300.0;  // the reference's: it reached steady state at 157 t0 (docs/accuracy.md)
   double insertion_height = 40.0;  // low: soft grains falling from 100d overlap > 0.1d on impact
 };
 
@@ -126,6 +133,11 @@ std::vector<Variant> study_variants(const Reference& ref, bool full) {
   }
   v.push_back({"damping-liggghts", "damping", "liggghts", true,
                [](json& s, json&) { s["contact"]["damping"] = "liggghts"; }});
+  // Another realisation of the reference (a new bed): the spread that no setting explains.
+  for (unsigned seed : {2u, 3u}) {
+    v.push_back({"seed-" + std::to_string(seed), "seed", seed, false,
+                 [seed](json& s, json&) { s["seed"] = seed; }});
+  }
   return v;
 }
 
@@ -154,10 +166,9 @@ json estimate_json(const sample::Estimate& e) {
   return {{"value", e.value}, {"error", e.error}};
 }
 
-/// Bulk averages over a fixed window [t0, t1] whatever the verdict, with the sample stage's own
-/// profile and bulk rules: all variants are compared over the same stretch of the same protocol,
-/// which measures their numerical differences even where the flow is still developing. Errors are
-/// the standard error of kWindowBlocks consecutive blocks (a trend inflates them: conservative).
+/// Bulk averages over a given window [t0, t1] with the sample stage's own profile and bulk rules
+/// (the sampling-window axis: shorter windows inside the reference's steady window). Errors are
+/// the standard error of kWindowBlocks consecutive blocks.
 constexpr std::size_t kWindowBlocks = 5;
 
 json fixed_window_json(const std::vector<dem::measure::ProfileFrame>& all, double t0, double t1) {
@@ -275,8 +286,14 @@ sample::SampleConfig sample_config_for(const dem::SettleResult& settled) {
   return config;
 }
 
-json run_variant(const Variant& variant, const Reference& ref, const std::filesystem::path& dir,
-                 int threads) {
+/// How the variants stop: at the target error of bulk I once steady, or at the cap.
+struct StopRule {
+  accuracy::ConvergenceTarget target{.relative_error = 0.03};
+  double cap = 400.0;
+};
+
+json run_variant(const Variant& variant, const Reference& ref, const StopRule& stop,
+                 const std::filesystem::path& dir, int threads) {
   json scene_j = scene_json(ref);
   json flow_j = flow_json(ref);
   variant.apply(scene_j, flow_j);
@@ -290,9 +307,6 @@ json run_variant(const Variant& variant, const Reference& ref, const std::filesy
                 : settle_bed(scene, threads);
   if (variant.reuses_bed) bed.settled.state = with_numerics(bed.settled.state, scene);
 
-  accuracy::FlowRecording recording;
-  const dem::FlowCallbacks callbacks =
-      recording_callbacks(recording, accuracy::default_bins(bed.settled.layer_height));
   const std::int64_t particles = scene.particle_count;
   const double dt = bed.settled.state.dt;
   json run = {{"variant", variant.name},
@@ -306,42 +320,81 @@ json run_variant(const Variant& variant, const Reference& ref, const std::filesy
               {"settled_phi", bed.settled.bulk_solids_fraction},
               {"settle_wall_s", bed.cost.wall_s},
               {"settle_cpu_s", bed.cost.cpu_s}};
+  const sample::SampleConfig config = sample_config_for(bed.settled);
+  const dem::measure::BinSpec bins = accuracy::default_bins(bed.settled.layer_height);
+  const bool reference = variant.name == "reference";
+  accuracy::FlowRecording recording;
+  sample::SampleResult result;
   std::int64_t warnings = 0;
+  double stop_time = flow.duration;
+  Cost cost;
   try {
-    const Cost cost = timed(
-        [&] { warnings = dem::flow(bed.settled.state, flow, callbacks).large_overlap_warnings; });
-    const double steps = std::round(flow.duration / dt);
-    run["flow_wall_s"] = cost.wall_s;
-    run["flow_cpu_s"] = cost.cpu_s;
-    run["particle_steps_per_cpu_s"] = static_cast<double>(particles) * steps / cost.cpu_s;
-    run["particle_steps_per_wall_s"] = static_cast<double>(particles) * steps / cost.wall_s;
+    if (reference) {
+      cost = timed([&] {
+        warnings = dem::flow(bed.settled.state, flow, recording_callbacks(recording, bins))
+                       .large_overlap_warnings;
+      });
+      result = sample::analyze(recording.series, recording.frames, config);
+    } else {
+      flow.duration = stop.cap;
+      run["cap"] = stop.cap;
+      run["target_relative_error"] = stop.target.relative_error;
+      accuracy::ConvergedFlow converged;
+      cost = timed([&] {
+        converged =
+            accuracy::run_flow_to_target(bed.settled.state, flow, stop.target, config, bins);
+      });
+      run["reached_target"] = converged.reached;
+      stop_time = converged.stop_time;
+      recording = std::move(converged.recording);
+      result = std::move(converged.result);
+    }
   } catch (const dem::UnstableError& error) {
     run["status"] = "unstable";
     run["message"] = error.what();
     return run;
   }
+  const double steps = std::round(stop_time / dt);
   run["status"] = "done";
+  run["stop_time"] = stop_time;
+  run["flow_wall_s"] = cost.wall_s;
+  run["flow_cpu_s"] = cost.cpu_s;
+  run["particle_steps_per_cpu_s"] = static_cast<double>(particles) * steps / cost.cpu_s;
+  run["particle_steps_per_wall_s"] = static_cast<double>(particles) * steps / cost.wall_s;
   run["large_overlap_warnings"] = warnings;
   run["max_overlap"] =
       *std::max_element(recording.series.max_overlap.begin(), recording.series.max_overlap.end());
-  const sample::SampleConfig config = sample_config_for(bed.settled);
-  run["result"] = result_json(sample::analyze(recording.series, recording.frames, config));
-  run["fixed_window"] =
-      fixed_window_json(recording.frames, flow.duration * 2.0 / 3.0, flow.duration);
-  if (variant.name == "reference") {
-    // The sampling-window axis: windows of other lengths L ending at the same time; the cost of
-    // a run that samples L after the reference's start-up (2/3 of its duration) is its share.
-    json windows = json::array();
-    for (double length : {0.1, 0.2, 0.5}) {
-      const double t_end = flow.duration;
-      const double share = (flow.duration * 2.0 / 3.0 + length * flow.duration) / flow.duration;
-      windows.push_back(
-          {{"window_length", length * flow.duration},
-           {"flow_cpu_s", share * run["flow_cpu_s"].get<double>()},
-           {"fixed_window",
-            fixed_window_json(recording.frames, t_end - length * flow.duration, t_end)}});
+  run["result"] = result_json(result);
+  if (reference) {
+    // When the stop rule would have ended the reference: the first check time at which the
+    // recording so far meets the target (the same analyses run_flow_to_target makes).
+    for (double t = stop.target.first_check; t <= flow.duration + 1e-9;
+         t += stop.target.check_interval) {
+      const accuracy::FlowRecording head = recording.truncated(t);
+      try {
+        if (accuracy::meets_target(sample::analyze(head.series, head.frames, config),
+                                   stop.target.relative_error, stop.target.min_blocks)) {
+          run["target_time"] = t;
+          run["target_cpu_s"] = cost.cpu_s * t / flow.duration;
+          break;
+        }
+      } catch (const sample::DataError&) {
+      }
     }
-    run["windows"] = windows;
+    // The sampling-window axis: steady windows of length L from the reference's own onset; the
+    // cost of a run that stops at the end of such a window is its share of the reference's.
+    if (result.steady.verdict == sample::FlowVerdict::steady) {
+      json windows = json::array();
+      for (double length : {20.0, 50.0, 100.0}) {
+        const double t_end = result.window_start + length;
+        if (t_end > flow.duration) continue;
+        windows.push_back(
+            {{"window_length", length},
+             {"flow_cpu_s", cost.cpu_s * t_end / flow.duration},
+             {"steady_window", fixed_window_json(recording.frames, result.window_start, t_end)}});
+      }
+      run["windows"] = windows;
+    }
   }
   return run;
 }
@@ -395,7 +448,7 @@ json scan_angle(const Reference& ref, const std::filesystem::path& dir, int thre
   for (double theta : {32.0, 36.0, 40.0, 44.0}) {
     json flow_j = flow_json(ref);
     flow_j["theta_deg"] = theta;
-    flow_j["duration"] = 0.5 * ref.duration;
+    flow_j["duration"] = 50.0;  // long enough to tell acceleration from a slow approach
     dem::FlowConfig flow = dem::FlowConfig::from_json(flow_j);
     flow.threads = threads;
     accuracy::FlowRecording recording;
@@ -460,7 +513,11 @@ int main(int argc, char** argv) {
   bool list = false;
   int threads = 1;
   double duration = 0.0;
-  app.add_option("--duration", duration, "flow duration in sqrt(d/g) (default: the reference's)");
+  StopRule stop;
+  app.add_option("--duration", duration, "the reference's flow duration in sqrt(d/g)");
+  app.add_option("--target", stop.target.relative_error,
+                 "variants stop when steady with error(I) <= target I");
+  app.add_option("--cap", stop.cap, "the variants' longest flow in sqrt(d/g)");
   app.add_option("--variant", variant_name, "run one variant of the study");
   app.add_option("--scan", scan, "dt-fail | angle | soft")
       ->check(CLI::IsMember({"dt-fail", "angle", "soft"}));
@@ -493,7 +550,7 @@ int main(int argc, char** argv) {
       return 2;
     }
     write_json(std::filesystem::path(out_dir) / (found->name + ".json"),
-               run_variant(*found, ref, out_dir, threads));
+               run_variant(*found, ref, stop, out_dir, threads));
   } catch (const std::exception& error) {
     std::cerr << "accuracy_study: " << error.what() << "\n";
     return 1;
