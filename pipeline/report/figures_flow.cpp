@@ -53,7 +53,9 @@ Panel theta_panel(std::string id, std::string title, std::string y_label, std::s
   Panel panel{std::move(id), {}};
   panel.plot.title = std::move(title);
   panel.plot.x.label = figure::kTheta;
+  panel.plot.x.margin = true;
   panel.plot.y.label = std::move(y_label);
+  panel.plot.y.margin = true;
   panel.plot.no_data_reason = std::move(no_data);
   return panel;
 }

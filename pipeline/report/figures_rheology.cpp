@@ -66,7 +66,9 @@ Panel rheology_panel(const ReportData& data, const ReportOptions& options,
   Panel panel{std::string(high_angles ? "fig19" : "fig04") + letter + "_" + axis.id, {}};
   panel.plot.title = std::string(axis.title) + ", " + range;
   panel.plot.x.label = figure::kInertial;
+  panel.plot.x.margin = true;
   panel.plot.y.label = axis.label;
+  panel.plot.y.margin = true;
   panel.plot.no_data_reason = "no rheology measurements with " + range;
 
   const auto in_range = [&](const RheologyPoint& p) {
@@ -106,8 +108,8 @@ Panel prediction_panel(const ReportData& data, const ReportOptions& options,
   panel.plot.title = "Inertial number predicted by " + name;
   panel.plot.x.label = figure::kTheta;
   panel.plot.y.label = "I_{bulk}";
-  panel.plot.no_data_reason =
-      "no " + name + " predictions (no " + name + " laws that could be identified and solved)";
+  panel.plot.x.margin = true;
+  panel.plot.no_data_reason = "no " + name + " predictions: no identifiable " + name + " laws";
   std::vector<std::string>
       sources;  // the laws the predictions came from, e.g. "all/mk", "patro2024"
   for (const auto& p : data.predictions) {
@@ -239,6 +241,7 @@ FigureSection accuracy_figures(const ReportData& data, const ReportOptions&) {
     panel.plot.x.log_scale = true;
     panel.plot.y.label = std::string(deviation) + " from the reference";
     panel.plot.y.log_scale = true;
+    panel.plot.x.margin = panel.plot.y.margin = true;
     panel.plot.no_data_reason = std::string("no accuracy-study points for ") + q +
                                 " (bench/accuracy/results/accuracy_points.json)";
     std::vector<double> in_x, in_y, out_x, out_y, front_x, front_y;

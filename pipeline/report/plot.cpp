@@ -163,10 +163,11 @@ std::string gnuplot_script(const Plot& plot, const std::filesystem::path& data_f
       << "set ylabel " << gnuplot_quote(plot.y.label) << '\n'
       << "set grid lc rgb '#e0e0e0'\n"
       << "set key outside right top vertical Left reverse box lc rgb '#bbbbbb' spacing 1.15\n"
-      << "set bars small\n"
-      // Autoscaled ranges get a margin, so that points at the ends of the data are not drawn
-      // on the frame (fixed ranges ignore offsets).
-      << "set offsets graph 0.04, graph 0.04, graph 0.04, graph 0.04\n";
+      << "set bars small\n";
+  // gnuplot's offsets pad autoscaled ranges only: left, right, top, bottom.
+  const auto pad = [](bool on) { return on ? "graph 0.04" : "0"; };
+  out << "set offsets " << pad(plot.x.margin) << ", " << pad(plot.x.margin) << ", "
+      << pad(plot.y.margin) << ", " << pad(plot.y.margin) << '\n';
   if (plot.x.log_scale) out << "set logscale x\nset format x '10^{%L}'\n";
   if (plot.y.log_scale) out << "set logscale y\nset format y '10^{%L}'\n";
   out << "set xrange " << range_of(plot.x) << "\nset yrange " << range_of(plot.y) << '\n';

@@ -11,12 +11,12 @@
 namespace chuteflow::pipeline::report {
 
 enum class SeriesStyle {
-  kPoints,        // columns x, y
-  kErrorBars,     // columns x, y, y_error: symbols with vertical error bars
-  kLines,         // columns x, y
-  kDashedLines,   // columns x, y
-  kLinesPoints,   // columns x, y
-  kBand,          // columns x, lower, upper: a translucent filled band
+  kPoints,       // columns x, y
+  kErrorBars,    // columns x, y, y_error: symbols with vertical error bars
+  kLines,        // columns x, y
+  kDashedLines,  // columns x, y
+  kLinesPoints,  // columns x, y
+  kBand,         // columns x, lower, upper: a translucent filled band
 };
 
 struct Series {
@@ -34,6 +34,9 @@ struct Axis {
   bool log_scale = false;
   std::optional<double> min;
   std::optional<double> max;
+  /// An autoscaled range padded by 4 % at both ends, so that points at the ends of the data
+  /// stand off the frame (for scattered symbols; curves that start at 0 want none).
+  bool margin = false;
 };
 
 struct Plot {

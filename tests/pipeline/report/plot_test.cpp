@@ -45,5 +45,17 @@ TEST(PlotTest, SkipsEmptySeriesAndDrawsBandsFirst) {
   EXPECT_THAT(script, HasSubstr("plot 'p.dat' index 1"));
 }
 
+TEST(PlotTest, PadsOnlyTheAxesThatAskForAMargin) {
+  // Symbols against theta stand off the frame; a spectrum's amplitude axis must not grow below 0.
+  Plot plot;
+  plot.series.push_back({"points", SeriesStyle::kPoints, 0, 7, {{24.0, 28.0}, {1.0, 2.0}}});
+  plot.x.margin = true;
+  EXPECT_THAT(gnuplot_script(plot, "p.dat", "p.png", PlotStyle{}),
+              HasSubstr("set offsets graph 0.04, graph 0.04, 0, 0\n"));
+  plot.x.margin = false;
+  EXPECT_THAT(gnuplot_script(plot, "p.dat", "p.png", PlotStyle{}),
+              HasSubstr("set offsets 0, 0, 0, 0\n"));
+}
+
 }  // namespace
 }  // namespace chuteflow::pipeline::report
