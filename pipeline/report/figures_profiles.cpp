@@ -35,6 +35,24 @@ std::string paper_numbers(std::size_t height_index, bool high) {
   return "Figs. " + std::to_string(first) + "–" + std::to_string(first + 1);
 }
 
+// Bins above the free surface hold almost no grains: their stresses are ~0 and I = d |dv/dy| /
+// sqrt(P / rho) diverges there, which would set the scale of the I panel. DEM values are drawn
+// where phi is at least this fraction of the profile's largest phi.
+constexpr double kLayerFraction = 0.1;
+
+std::vector<double> within_layer(const Profile& p, const std::vector<double>& values) {
+  double peak = 0.0;
+  for (double phi : p.solids_fraction) {
+    if (std::isfinite(phi)) peak = std::max(peak, phi);
+  }
+  std::vector<double> out(values);
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    const double phi = k < p.solids_fraction.size() ? p.solids_fraction[k] : kMissing;
+    if (peak > 0.0 && !(phi >= kLayerFraction * peak)) out[k] = kMissing;
+  }
+  return out;
+}
+
 const Profile* predicted_for(const ReportData& data, const RunLabel& label) {
   for (const auto& p : data.predicted_profiles) {
     if (p.label.run_id == label.run_id) return &p;
@@ -53,8 +71,9 @@ FigureSection profile_section(const ReportData& data, const ReportOptions& optio
   FigureSection section{"profiles_" + tag,
                         (numbers == "Profiles" ? numbers : numbers + ": profiles") + ", " +
                             figure::height_title(height) + ", " + range,
-                        "Steady profiles across the layer; symbols DEM, lines predicted from the "
-                        "fitted laws (same colour, same run).",
+                        "Steady profiles across the layer; symbols DEM (bins above the free "
+                        "surface, where φ is below 10 % of its maximum, left out), lines predicted "
+                        "from the fitted laws (same colour, same run).",
                         {}};
   std::vector<const Profile*> chosen;
   for (const auto& p : data.profiles) {
@@ -64,8 +83,9 @@ FigureSection profile_section(const ReportData& data, const ReportOptions& optio
       chosen.push_back(&p);
     }
   }
-  std::sort(chosen.begin(), chosen.end(),
-            [](const Profile* a, const Profile* b) { return a->label.theta_deg < b->label.theta_deg; });
+  std::sort(chosen.begin(), chosen.end(), [](const Profile* a, const Profile* b) {
+    return a->label.theta_deg < b->label.theta_deg;
+  });
   for (const auto& axis : kProfileAxes) {
     Panel panel{"profile_" + tag + "_" + axis.id, {}};
     panel.plot.title = std::string(axis.title) + ", " + figure::height_title(height) + ", " + range;
@@ -75,8 +95,9 @@ FigureSection profile_section(const ReportData& data, const ReportOptions& optio
         "no profiles for " + format_number(height) + "d layers with " + range;
     for (const auto* p : chosen) {
       const double theta = p->label.theta_deg;
-      panel.plot.series.push_back(figure::points(figure::angle_title(theta), p->y, (*p).*axis.member,
-                                                 styles.angle_colour(theta), styles.angle_point(theta)));
+      panel.plot.series.push_back(
+          figure::points(figure::angle_title(theta), p->y, within_layer(*p, (*p).*axis.member),
+                         styles.angle_colour(theta), styles.angle_point(theta)));
       if (const auto* predicted = predicted_for(data, p->label)) {
         panel.plot.series.push_back(
             figure::line("", predicted->y, (*predicted).*axis.member, styles.angle_colour(theta)));
