@@ -119,7 +119,7 @@ struct InstabilityLimits {
   nlohmann::json to_json() const;
 };
 
-/// Particle snapshots (frames without contacts) every `interval` for start <= t <= end;
+/// Particle snapshots (frames with their contacts, for VTK) every `interval` for start <= t <= end;
 /// interval = 0 turns them off.
 struct SnapshotWindow {
   double start = 0.0;

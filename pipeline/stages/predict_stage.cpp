@@ -75,6 +75,7 @@ db::StageOutputs predict_stage(const StageWork& work) {
   }
   row.fit = fit_id;
   db::StageOutputs outputs;
+  outputs.message = prediction.calibration.message;  // inside the fitted range or not: say so
   outputs.artifacts.push_back({"prediction", store_text(work, "prediction", text)});
   outputs.predictions.push_back(std::move(row));
   return outputs;

@@ -1,10 +1,13 @@
 // settle: insert the scene's particles and let them come to rest; the settled state is the
 // artifact "settled_state", the layer height and bulk solids fraction are scalars.
+#include "pipeline/accuracy/overlap_check.h"
 #include "pipeline/progress.h"
 #include "pipeline/stages/stage_runner.h"
 
 #include "dem/drivers/settle.h"
+#include "dem/errors.h"
 #include "dem/serialization.h"
+#include "dem/time_step.h"
 
 #include <chrono>
 
@@ -26,15 +29,24 @@ db::StageOutputs settle_stage(const StageWork& work) {
   auto last_heartbeat = std::chrono::steady_clock::now();
 
   const auto start = std::chrono::steady_clock::now();
-  const dem::SettleResult result = dem::settle(scene, options, [&](const dem::Progress& p) {
-    progress.update(p.time, p.step);
-    if (std::chrono::steady_clock::now() - last_heartbeat > std::chrono::minutes(2)) {
-      catalog.heartbeat(work.execution);
-      last_heartbeat = std::chrono::steady_clock::now();
+  const dem::SettleResult result = [&] {
+    try {
+      return dem::settle(scene, options, [&](const dem::Progress& p) {
+        progress.update(p.time, p.step);
+        if (std::chrono::steady_clock::now() - last_heartbeat > std::chrono::minutes(2)) {
+          catalog.heartbeat(work.execution);
+          last_heartbeat = std::chrono::steady_clock::now();
+        }
+      });
+    } catch (const dem::UnstableError& error) {
+      // Most soft-grain failures happen here, where grains fall onto the bed: name the cause.
+      throw dem::UnstableError(
+          accuracy::explain_instability(error.what(), scene, dem::resolve_time_step(scene)));
     }
-  });
+  }();
   progress.finish(result.settle_time, result.steps);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   const std::vector<std::byte> bytes = dem::serialize(result.state);
   db::StageOutputs outputs;
