@@ -224,10 +224,14 @@ int command_status(const RunFlags& flags) {
 }
 
 /// `chuteflow report`: from the runner's request file, or the report node of a workflow.
-int command_report(const RunFlags& flags, const std::string& request_file, int threads,
-                   const std::string& shard_path) {
+int command_report(const RunFlags& flags, const std::string& request_file,
+                   const std::string& out_dir, int threads, const std::string& shard_path) {
   StageRequest request;
   if (!request_file.empty()) {
+    if (!out_dir.empty()) {
+      throw InputError("--out " + out_dir +
+                       ": give it with a WORKFLOW; a --request names its folder");
+    }
     std::ifstream stream(request_file);
     if (!stream) throw InputError("--request " + request_file + ": cannot open");
     request = StageRequest::from_json(nlohmann::json::parse(stream), "request");
@@ -235,6 +239,7 @@ int command_report(const RunFlags& flags, const std::string& request_file, int t
     if (flags.workflow.empty()) throw InputError("give a WORKFLOW or --request FILE");
     Workflow workflow = load_workflow(flags.workflow);
     workflow.report.enabled = true;
+    if (!out_dir.empty()) workflow.report.output = out_dir;
     const Plan plan = build_plan(workflow);
     request = plan.nodes.back().request;
   }
@@ -296,6 +301,10 @@ int chuteflow_main(int argc, char** argv) {
   CLI::App* report = app.add_subcommand("report", "the HTML report of a workflow");
   report->add_option("workflow", flags.workflow, "workflow JSON");
   report->add_option("--request", request_file, "a report request (as the runner writes it)");
+  std::string out_dir;
+  report->add_option("--out", out_dir,
+                     "folder of the HTML report (default: the workflow's report.output, else "
+                     "report/<workflow name>)");
   report->add_option("--catalog", flags.catalog, "the catalog file; default ./chuteflow.db");
   int threads = 1;
   report->add_option("--threads", threads, "unused; accepted like every stage");
@@ -314,7 +323,7 @@ int chuteflow_main(int argc, char** argv) {
       db::run_query(flags.catalog, view, where, db::query_format_from_string(format), std::cout);
       return kExitOk;
     }
-    if (*report) return command_report(flags, request_file, threads, shard_path);
+    if (*report) return command_report(flags, request_file, out_dir, threads, shard_path);
   } catch (const InputError& error) {
     std::cerr << "chuteflow: " << error.what() << "\n";
     return kExitBadInput;
