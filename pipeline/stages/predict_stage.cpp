@@ -9,6 +9,7 @@
 #include "fit/predict.h"
 #include "fit/rheology.h"
 
+#include <limits>
 #include <string>
 
 namespace chuteflow::pipeline {
@@ -18,6 +19,16 @@ db::ArtifactRef store_text(const StageWork& work, const std::string& kind,
                            const std::string& text) {
   return work.context.catalogs.primary().store_artifact(
       kind, std::as_bytes(std::span(text.data(), text.size())));
+}
+
+/// A prediction row without an answer yet: its NaN values are stored as NULL, so a prediction
+/// that found no steady flow never reads as I = phi = H = mu = 0.
+db::Prediction unanswered_row(double theta_deg) {
+  constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
+  db::Prediction row;
+  row.theta_deg = theta_deg;
+  row.inertial_number = row.phi = row.flowing_height = row.mu = kNone;
+  return row;
 }
 
 }  // namespace
@@ -38,8 +49,7 @@ db::StageOutputs predict_stage(const StageWork& work) {
     } catch (const fit::UnidentifiableError& error) {
       // A result, not a failure: these data do not determine the laws well enough to predict.
       // The artifact says so in the prediction's place, so `predict --json` has it to print.
-      db::Prediction row;
-      row.theta_deg = config.at("theta_deg").get<double>();
+      db::Prediction row = unanswered_row(config.at("theta_deg").get<double>());
       row.inputs = {{"laws", config.at("laws")}};
       row.outcome = "unidentifiable laws";
       row.fit = fit_id;
@@ -63,8 +73,7 @@ db::StageOutputs predict_stage(const StageWork& work) {
   const nlohmann::json document = fit::prediction_to_json(prediction);
   const std::string text = document.dump();
 
-  db::Prediction row;
-  row.theta_deg = scene.theta_deg;
+  db::Prediction row = unanswered_row(scene.theta_deg);
   row.inputs = {{"laws", config.at("laws")}, {"settled_height", scene.h_min}};
   row.outcome = std::string(fit::status_text(prediction.solution.status));
   if (prediction.state) {
