@@ -89,8 +89,7 @@ db::StageOutputs fit_stage(const StageWork& work) {
   const std::string text = nlohmann::json(result).dump();
   db::StageOutputs outputs;
   outputs.artifacts.push_back(
-      {"fit_result", work.context.catalogs.primary().store_artifact(
-                         "fit_result", std::as_bytes(std::span(text.data(), text.size())))});
+      {"fit_result", store_text_artifact(work.context.catalogs.primary(), "fit_result", text)});
   outputs.fit = to_catalog(result, runs, config.at("options"));
   if (!result.solution_usable) outputs.message = "Ceres: " + result.termination;
   return outputs;

@@ -15,12 +15,6 @@
 namespace chuteflow::pipeline {
 namespace {
 
-db::ArtifactRef store_text(const StageWork& work, const std::string& kind,
-                           const std::string& text) {
-  return work.context.catalogs.primary().store_artifact(
-      kind, std::as_bytes(std::span(text.data(), text.size())));
-}
-
 /// A prediction row without an answer yet: its NaN values are stored as NULL, so a prediction
 /// that found no steady flow never reads as I = phi = H = mu = 0.
 db::Prediction unanswered_row(double theta_deg) {
@@ -58,7 +52,8 @@ db::StageOutputs predict_stage(const StageWork& work) {
           {"status", row.outcome},
           {"reason", error.what()}}.dump();
       db::StageOutputs outputs;
-      outputs.artifacts.push_back({"prediction", store_text(work, "prediction", text)});
+      outputs.artifacts.push_back(
+          {"prediction", store_text_artifact(work.context.catalogs.primary(), "prediction", text)});
       outputs.predictions.push_back(std::move(row));
       outputs.message = error.what();
       return outputs;
@@ -85,7 +80,8 @@ db::StageOutputs predict_stage(const StageWork& work) {
   row.fit = fit_id;
   db::StageOutputs outputs;
   outputs.message = prediction.calibration.message;  // inside the fitted range or not: say so
-  outputs.artifacts.push_back({"prediction", store_text(work, "prediction", text)});
+  outputs.artifacts.push_back(
+      {"prediction", store_text_artifact(work.context.catalogs.primary(), "prediction", text)});
   outputs.predictions.push_back(std::move(row));
   return outputs;
 }

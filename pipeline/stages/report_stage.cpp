@@ -63,9 +63,7 @@ StageReport run_report(const StageRequest& request, StageContext& context,
     bytes << page.rdbuf();
     const std::string html = bytes.str();
     db::StageOutputs outputs;
-    outputs.artifacts.push_back(
-        {"report_index",
-         catalog.store_artifact("report", std::as_bytes(std::span(html.data(), html.size())))});
+    outputs.artifacts.push_back({"report_index", store_text_artifact(catalog, "report", html)});
     catalog.commit_stage(report.execution, outputs);
     context.log << request.title() << ": wrote " << summary.html.string() << " ("
                 << summary.figures.size() << " figures)\n";

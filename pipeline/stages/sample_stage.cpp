@@ -167,8 +167,7 @@ db::StageOutputs sample_stage(const StageWork& work) {
 
   db::Catalog& catalog = work.context.catalogs.primary();
   outputs.artifacts.push_back(
-      {"sample_result", catalog.store_artifact(
-                            "sample_result", std::as_bytes(std::span(text.data(), text.size())))});
+      {"sample_result", store_text_artifact(catalog, "sample_result", text)});
   set_status(result, outputs);
   outputs.scalars.push_back({"onset_time", {result.steady.onset_time, 0.0}});
   outputs.scalars.push_back({"t95", {result.steady.t95, 0.0}});

@@ -17,6 +17,11 @@ std::vector<std::byte> read_input_artifact(const FoundExecution& input, const st
                    input.execution.key.stage + ") has no output artifact \"" + role + "\"");
 }
 
+db::ArtifactRef store_text_artifact(db::Catalog& catalog, std::string_view kind,
+                                    std::string_view text) {
+  return catalog.store_artifact(kind, std::as_bytes(std::span(text.data(), text.size())));
+}
+
 namespace {
 
 db::StageOutputs run_body(const StageWork& work) {

@@ -13,6 +13,7 @@
 
 #include <ostream>
 #include <string>
+#include <string_view>
 
 namespace chuteflow::pipeline {
 
@@ -50,5 +51,9 @@ db::StageOutputs predict_stage(const StageWork& work);
 
 /// The bytes of the output artifact `role` of an input execution; throws InputError if absent.
 std::vector<std::byte> read_input_artifact(const FoundExecution& input, const std::string& role);
+
+/// Stores a text (JSON, HTML) as an artifact of `kind` in `catalog`.
+db::ArtifactRef store_text_artifact(db::Catalog& catalog, std::string_view kind,
+                                    std::string_view text);
 
 }  // namespace chuteflow::pipeline
