@@ -14,18 +14,29 @@
 #include <sstream>
 
 namespace chuteflow::pipeline {
+namespace {
+
+/// Runs `read` over a stage config; the workflow's field errors become the stage's input errors.
+template <typename Read>
+auto as_stage_input(Read read) {
+  try {
+    return read();
+  } catch (const WorkflowError& error) {
+    throw InputError(error.what());
+  }
+}
+
+}  // namespace
 
 MeasureSettings MeasureSettings::from_json(const nlohmann::json& config) {
   MeasureSettings settings;
   if (!config.contains("measure")) return settings;
-  try {
+  as_stage_input([&] {
     JsonFields fields(config.at("measure"), "flow.measure");
     settings.bin_width = fields.number("bin_width", settings.bin_width, 0.05, 10.0);
     settings.height = fields.number("height", settings.height, 0.0, 1.0e4);
     fields.reject_unknown();
-  } catch (const WorkflowError& error) {
-    throw InputError(error.what());
-  }
+  });
   return settings;
 }
 
@@ -36,7 +47,7 @@ nlohmann::json MeasureSettings::to_json() const {
 VtkSettings VtkSettings::from_json(const nlohmann::json& config) {
   VtkSettings settings;
   if (!config.contains("vtk")) return settings;
-  try {
+  as_stage_input([&] {
     JsonFields fields(config.at("vtk"), "flow.vtk");
     settings.interval = fields.number("interval", settings.interval, 0.0, 1.0e6);
     settings.start = fields.number("start", settings.start, 0.0, 1.0e9);
@@ -44,12 +55,11 @@ VtkSettings VtkSettings::from_json(const nlohmann::json& config) {
     settings.folder = fields.string("folder", settings.folder);
     fields.reject_unknown();
     if (settings.end > 0.0 && settings.end < settings.start) {
-      throw_field_error("flow.vtk.end", settings.end, "must be 0 (to the end) or >= flow.vtk.start");
+      throw_field_error("flow.vtk.end", settings.end,
+                        "must be 0 (to the end) or >= flow.vtk.start");
     }
     if (settings.folder.empty()) throw_field_error("flow.vtk.folder", "", "must not be empty");
-  } catch (const WorkflowError& error) {
-    throw InputError(error.what());
-  }
+  });
   return settings;
 }
 
@@ -96,7 +106,7 @@ nlohmann::json canonical_flow(const nlohmann::json& config) {
 }
 
 nlohmann::json canonical_fit(const nlohmann::json& config) {
-  try {
+  return as_stage_input([&]() -> nlohmann::json {
     JsonFields fields(config, "fit");
     const std::string where = fields.string("where", "");
     const std::string model = fields.required_string("model");
@@ -107,13 +117,11 @@ nlohmann::json canonical_fit(const nlohmann::json& config) {
     options.laws.friction = model;
     fields.reject_unknown();
     return {{"where", where}, {"model", model}, {"options", options}};
-  } catch (const WorkflowError& error) {
-    throw InputError(error.what());
-  }
+  });
 }
 
 nlohmann::json canonical_predict(const nlohmann::json& config) {
-  try {
+  return as_stage_input([&]() -> nlohmann::json {
     JsonFields fields(config, "predict");
     const std::string laws = fields.required_string("laws");
     const double theta = fields.number("theta_deg", 0.0, 1.0e-6, 89.999);
@@ -121,9 +129,7 @@ nlohmann::json canonical_predict(const nlohmann::json& config) {
     const nlohmann::json options = fields.object("options");
     fields.reject_unknown();
     return {{"laws", laws}, {"theta_deg", theta}, {"options", options}};
-  } catch (const WorkflowError& error) {
-    throw InputError(error.what());
-  }
+  });
 }
 
 }  // namespace
