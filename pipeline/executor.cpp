@@ -4,18 +4,30 @@ namespace chuteflow::pipeline {
 
 std::string_view to_string(JobState state) {
   switch (state) {
-    case JobState::kPending: return "pending";
-    case JobState::kRunning: return "running";
-    case JobState::kSucceeded: return "succeeded";
-    case JobState::kFailed: return "failed";
-    case JobState::kCancelled: return "cancelled";
-    case JobState::kTimedOut: return "timed out";
+    case JobState::kPending:
+      return "pending";
+    case JobState::kRunning:
+      return "running";
+    case JobState::kSucceeded:
+      return "succeeded";
+    case JobState::kUnstable:
+      return "unstable";
+    case JobState::kFailed:
+      return "failed";
+    case JobState::kCancelled:
+      return "cancelled";
+    case JobState::kTimedOut:
+      return "timed out";
   }
   return "unknown";
 }
 
 bool is_final(JobState state) {
   return state != JobState::kPending && state != JobState::kRunning;
+}
+
+bool has_recorded_result(JobState state) {
+  return state == JobState::kSucceeded || state == JobState::kUnstable;
 }
 
 std::string shell_quote(const std::string& word) {

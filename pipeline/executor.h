@@ -21,10 +21,15 @@ struct Invocation {
   std::filesystem::path log;       // stdout and stderr go here
 };
 
-enum class JobState { kPending, kRunning, kSucceeded, kFailed, kCancelled, kTimedOut };
+/// kUnstable: the stage exited kExitUnstable (4): it finished and its result, status `unstable`,
+/// is in the catalog (or the job's shard). Like kSucceeded it releases its dependents, which take
+/// what the catalog allows of it (a sample records the angle as unstable).
+enum class JobState { kPending, kRunning, kSucceeded, kUnstable, kFailed, kCancelled, kTimedOut };
 
 std::string_view to_string(JobState state);
 bool is_final(JobState state);
+/// Whether a job in this state has its result recorded: kSucceeded or kUnstable.
+bool has_recorded_result(JobState state);
 
 struct JobUpdate {
   std::string id;

@@ -110,14 +110,14 @@ void LocalExecutor::start_ready(std::vector<JobUpdate>& updates) {
         ready = ready && is_final(before.state);
         continue;
       }
-      if (is_final(before.state) && before.state != JobState::kSucceeded) {
+      if (is_final(before.state) && !has_recorded_result(before.state)) {
         finish(id, JobState::kCancelled,
                "dependency " + before.invocation.name + " " + std::string(to_string(before.state)),
                updates);
         ready = false;
         break;
       }
-      ready = ready && before.state == JobState::kSucceeded;
+      ready = ready && has_recorded_result(before.state);
     }
     if (!ready || job.state != JobState::kPending) continue;
     if (static_cast<int>(running_.size()) >= slots_) continue;
@@ -142,6 +142,10 @@ bool LocalExecutor::reap(std::vector<JobUpdate>& updates, bool block) {
       finish(id, JobState::kCancelled, "cancelled (" + exit_reason(status) + ")", updates);
     } else if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
       finish(id, JobState::kSucceeded, "", updates);
+    } else if (WIFEXITED(status) && WEXITSTATUS(status) == kExitUnstable) {
+      finish(id, JobState::kUnstable,
+             "unstable: recorded in the catalog (exit code " + std::to_string(kExitUnstable) + ")",
+             updates);
     } else {
       finish(id, JobState::kFailed, exit_reason(status), updates);
     }
@@ -190,8 +194,8 @@ bool LocalExecutor::busy() const {
   return false;
 }
 
-std::vector<std::string> LocalExecutor::describe(
-    const Invocation& invocation, const std::vector<std::string>& after_names) {
+std::vector<std::string> LocalExecutor::describe(const Invocation& invocation,
+                                                 const std::vector<std::string>& after_names) {
   std::string line = shell_quote(invocation.argv);
   if (!after_names.empty()) {
     line += "    # after";

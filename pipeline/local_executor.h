@@ -1,5 +1,6 @@
 // Runs invocations as child processes of this machine, at most `slots` at a time, each started
-// when the jobs it waits for have succeeded; a job whose dependency failed is cancelled.
+// when the jobs it waits for have their result (exit 0, or exit 4: unstable, recorded); a job
+// whose dependency failed is cancelled.
 #pragma once
 
 #include "pipeline/executor.h"

@@ -51,6 +51,8 @@ std::vector<std::string> contribution(const FoundExecution& input) {
   return hashes;
 }
 
+}  // namespace
+
 // A fit (and the report) takes every run that has an outcome and leaves out the blocked ones;
 // a sample also takes an unstable flow (to record the angle as `unstable` in the bulk view);
 // the other stages need a `done` input.
@@ -59,8 +61,6 @@ bool input_usable(StageKind consumer, db::Status status) {
   if (consumer == StageKind::sample && status == db::Status::kUnstable) return true;
   return status == db::Status::kDone;
 }
-
-}  // namespace
 
 Resolution Resolver::compute(const StageRequest& request) {
   Resolution resolution;

@@ -74,6 +74,10 @@ class Resolver {
   std::map<std::string, Resolution> memo_;
 };
 
+/// Whether a stage can take an input execution that ended with `status`: a fit and the report
+/// take any recorded outcome, a sample also an unstable flow, every other stage only `done`.
+bool input_usable(StageKind consumer, db::Status status);
+
 /// The first 12 hex digits of a key hash, for messages.
 std::string short_hash(const std::string& hash);
 

@@ -162,7 +162,7 @@ RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions
       if (after_merge && !dry_run) {
         const JobState state = summary.nodes[dep].job_state;
         const bool report = node.request.stage == StageKind::report;
-        if (report ? !is_final(state) : state != JobState::kSucceeded) return false;
+        if (report ? !is_final(state) : !has_recorded_result(state)) return false;
         continue;  // merged already: read from the main catalog
       }
       after.push_back(it->second);
@@ -213,15 +213,60 @@ RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions
   }
   if (dry_run) return summary;
 
+  // Nodes that do not run because an input ended unstable and their stage cannot take that (a
+  // flow on an unstable settle: the plan would say [blocked]), and everything downstream of them
+  // but the report, each with its reason. Their jobs are cancelled; whatever final state they
+  // reach is reported as skipped, not as a failure.
+  std::map<std::size_t, std::string> skipped;
+  auto skip_downstream_of_unstable = [&](std::size_t unstable) {
+    for (std::size_t j = unstable + 1; j < plan.nodes.size(); ++j) {
+      const PlanNode& node = plan.nodes[j];
+      if (node.request.stage == StageKind::report || skipped.contains(j)) continue;
+      std::string why;
+      bool direct = false;
+      for (std::size_t dep : node.deps) {
+        if (dep == unstable && !input_usable(node.request.stage, db::Status::kUnstable)) {
+          why = "input " + plan.nodes[dep].request.title() + " ended unstable";
+          direct = true;
+        } else if (skipped.contains(dep) && why.empty()) {
+          why = "input " + plan.nodes[dep].request.title() + " is skipped";
+        }
+      }
+      if (why.empty()) continue;
+      skipped[j] = why;
+      // The executor cancels what waits on a cancelled job itself.
+      const auto job = job_of_node.find(j);
+      if (direct && job != job_of_node.end() && !is_final(summary.nodes[j].job_state)) {
+        try {
+          executor.cancel(job->second);
+        } catch (const ExecutorError& error) {
+          out << "could not cancel " << node.request.title() << ": " << error.what() << "\n";
+        }
+      }
+    }
+  };
+  auto report_skipped = [&](std::size_t i) {
+    ++summary.skipped;
+    out << "skipped   " << plan.nodes[i].request.title() << ": " << skipped.at(i) << "\n"
+        << std::flush;
+  };
+
   // A held node whose input failed never runs.
   auto drop_failed_holds = [&]() {
     for (auto it = held.begin(); it != held.end();) {
+      if (skipped.contains(*it)) {
+        summary.nodes[*it].job_state = JobState::kCancelled;
+        summary.nodes[*it].submitted = true;
+        report_skipped(*it);
+        it = held.erase(it);
+        continue;
+      }
       bool dead = false;
       for (std::size_t dep : plan.nodes[*it].deps) {
         const JobState state = summary.nodes[dep].job_state;
         const bool never = plan.nodes[*it].request.stage != StageKind::report &&
                            summary.nodes[dep].submitted && is_final(state) &&
-                           state != JobState::kSucceeded;
+                           !has_recorded_result(state);
         dead = dead || never;
       }
       if (!dead) {
@@ -248,7 +293,11 @@ RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions
       drop_failed_holds();
       if (held.empty()) break;
     }
-    for (const JobUpdate& update : executor.poll(1.0)) {
+    std::vector<JobUpdate> updates = executor.poll(1.0);
+    // Results first: a job that ended unstable decides which of the others are skipped.
+    std::stable_partition(updates.begin(), updates.end(),
+                          [](const JobUpdate& u) { return has_recorded_result(u.state); });
+    for (const JobUpdate& update : updates) {
       const std::size_t i = node_of_job.at(update.id);
       const PlanNode& node = plan.nodes[i];
       NodeOutcome& outcome = summary.nodes[i];
@@ -259,10 +308,21 @@ RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions
         continue;
       }
       if (!is_final(update.state)) continue;
-      if (update.state == JobState::kSucceeded) {
+      if (has_recorded_result(update.state)) {
         if (on_success) on_success(node, update);
         ++summary.succeeded;
-        out << "finished  " << node.request.title() << "\n" << std::flush;
+        skipped.erase(i);
+        if (update.state == JobState::kUnstable) {
+          ++summary.unstable;
+          out << "unstable  " << node.request.title() << ": " << update.reason
+              << " (log: " << log_file(settings, node.request).string() << ")\n"
+              << std::flush;
+          skip_downstream_of_unstable(i);
+        } else {
+          out << "finished  " << node.request.title() << "\n" << std::flush;
+        }
+      } else if (skipped.contains(i)) {
+        report_skipped(i);
       } else {
         ++summary.failed;
         out << to_string(update.state) << "    " << node.request.title() << ": " << update.reason

@@ -60,8 +60,10 @@ struct RunSummary {
   int recorded = 0;
   int blocked = 0;
   int submitted = 0;
-  int succeeded = 0;
-  int failed = 0;          // failed, timed out or cancelled
+  int succeeded = 0;  // ended with their result recorded: done or unstable
+  int unstable = 0;   // of those, ended unstable (stage exit code 4)
+  int failed = 0;     // failed, timed out or cancelled
+  int skipped = 0;  // not run: an input ended unstable and the stage cannot take it (or is skipped)
   int simulations = 0;     // submitted settle / flow nodes
   int interrupted_by = 0;  // the signal that stopped the run early, or 0
   bool ok() const { return failed == 0 && interrupted_by == 0; }
@@ -73,17 +75,20 @@ std::vector<Resolution> resolve_plan(const Plan& plan, Resolver& resolver);
 /// One line per node: "[up to date] flow theta_deg=26: key 1a2b… done (execution 4)".
 void print_plan(std::ostream& out, const Plan& plan, const std::vector<Resolution>& resolutions);
 
-/// Called after each job that succeeded, before its dependents are reported (the SLURM path
-/// merges the job's shard here).
+/// Called after each job that recorded its result (kSucceeded or kUnstable), before its dependents
+/// are reported (the SLURM path merges the job's shard here).
 using JobFinished = std::function<void(const PlanNode&, const JobUpdate&)>;
 
 /// The signal that asks the run to stop, or 0 (polled about once a second).
 using Interruption = std::function<int()>;
 
 /// Submits every node that is not up to date, recorded or blocked, waits for all of them, and
-/// prints each state change. With dry_run, prints the commands instead of submitting. When
-/// `interruption` reports a signal it returns at once with interrupted_by set; stopping the jobs
-/// still running is the executor's (its destructor's) business.
+/// prints each state change. A job that ends unstable (stage exit 4) has its result; its
+/// dependents run where they can take an unstable input (input_usable: a sample records the
+/// angle) and are skipped with the reason where they cannot (the flows of an unstable settle). With
+/// dry_run, prints the commands instead of submitting. When `interruption` reports a signal it
+/// returns at once with interrupted_by set; stopping the jobs still running is the executor's (its
+/// destructor's) business.
 RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions,
                     Executor& executor, const InvocationSettings& settings, bool dry_run,
                     std::ostream& out, const JobFinished& on_success = {},

@@ -91,6 +91,34 @@ void merge_leftover_shards(db::Catalog& catalog, const InvocationSettings& setti
   }
 }
 
+/// Names the workflow's simulations (settle, flow) whose recorded result is `unstable` (ended now
+/// or in an earlier run: not rerun until their inputs change) with the cause the catalog holds;
+/// returns how many. (The sample of an unstable flow is recorded unstable too, with the flow's
+/// message: not listed twice.)
+int report_unstable(const Plan& plan, Resolver& resolver) {
+  int count = 0;
+  for (const PlanNode& node : plan.nodes) {
+    const Resolution& resolution = resolver.resolve(node.request);
+    if (!runs_simulation(node.request.stage) || !resolution.existing ||
+        resolution.existing->execution.status != db::Status::kUnstable) {
+      continue;
+    }
+    if (count++ == 0)
+      std::cout << "unstable results (recorded; rerun only when a config changes):\n";
+    std::cout << "  " << node.request.title() << " (execution "
+              << resolution.existing->execution.id.value
+              << "): " << resolution.existing->execution.message << "\n";
+  }
+  return count;
+}
+
+/// The exit code of a finished `chuteflow run`: 1 when a stage failed, else 4 when the workflow
+/// holds an unstable result (docs/workflows.md), else 0.
+int run_exit_code(const RunSummary& summary, int unstable) {
+  if (!summary.ok()) return kExitFailure;
+  return unstable > 0 ? kExitUnstable : kExitOk;
+}
+
 int command_run(const RunFlags& flags, const char* argv0) {
   const Workflow workflow = load_workflow(flags.workflow);
   const Plan plan = build_plan(workflow);
@@ -166,20 +194,21 @@ int command_run(const RunFlags& flags, const char* argv0) {
   const RunSummary summary = run_plan(plan, resolutions, *executor, settings, false, std::cout,
                                       merge, [&interrupt] { return interrupt.received(); });
   if (summary.interrupted_by != 0) return 128 + summary.interrupted_by;
-  if (summary.submitted == 0) return kExitOk;
-
   // What the catalog says now.
   Resolver after = make_resolver(catalogs);
+  if (summary.submitted == 0) return run_exit_code(summary, report_unstable(plan, after));
+
   int up_to_date = 0;
   for (const PlanNode& node : plan.nodes) {
     const ResolutionState state = after.resolve(node.request).state;
     if (state == ResolutionState::kUpToDate || state == ResolutionState::kRecorded) ++up_to_date;
   }
-  std::cout << summary.succeeded << " stage(s) ran, " << summary.failed << " failed; " << up_to_date
+  std::cout << summary.succeeded << " stage(s) ran (" << summary.unstable << " of them unstable), "
+            << summary.failed << " failed, " << summary.skipped << " skipped; " << up_to_date
             << " of " << plan.nodes.size() << " stages have their result\n";
   if (summary.simulations == 0)
     std::cout << "no simulation ran: fit/predict read the catalog only\n";
-  return summary.ok() ? kExitOk : kExitFailure;
+  return run_exit_code(summary, report_unstable(plan, after));
 }
 
 int command_status(const RunFlags& flags) {

@@ -1,6 +1,7 @@
 #include "pipeline/slurm_executor.h"
 
 #include "pipeline/errors.h"
+#include "pipeline/stage_cli.h"
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -78,6 +79,18 @@ std::string slurm_state(const std::string& id) {
 namespace {
 
 constexpr int kPollsBeforeLost = 300;  // about 5 minutes of polls
+
+// The end of a job script: `code` holds the stage's exit status. SLURM's afterok/aftercorr count
+// only exit 0 as success, but an unstable stage (exit 4) has its result recorded and its
+// dependents must run (a sample records the angle): the job exits 0 and leaves a marker that
+// poll() reads to report kUnstable. `id` is the shell expression of the job's SLURM id.
+std::string exit_with_outcome(const std::filesystem::path& outcome_dir, const std::string& id,
+                              const std::string& indent) {
+  const std::string marker = shell_quote(outcome_dir.string()) + "/\"" + id + "\".unstable";
+  return indent + "if [ \"$code\" -eq " + std::to_string(kExitUnstable) + " ]; then mkdir -p " +
+         shell_quote(outcome_dir.string()) + " && : > " + marker + "; exit 0; fi\n" + indent +
+         "exit \"$code\"\n";
+}
 
 // "12_3" -> task 3 of array 12.
 std::optional<std::pair<std::string, int>> array_task(const std::string& id) {
@@ -167,6 +180,10 @@ std::string array_spec(const std::vector<int>& tasks) {
 SlurmExecutor::SlurmExecutor(SlurmSpec spec, std::filesystem::path script_dir, std::ostream& out)
     : spec_(std::move(spec)), script_dir_(std::move(script_dir)), out_(out) {}
 
+std::filesystem::path SlurmExecutor::outcome_dir() const {
+  return script_dir_ / "outcomes";
+}
+
 std::filesystem::path SlurmExecutor::script_path(const Batch& batch,
                                                  const std::vector<Invocation>& invocations) const {
   const std::string stem = invocations[batch.members[0]].log.stem().string();
@@ -214,7 +231,9 @@ void SlurmExecutor::write_files(const Batch& batch, const std::vector<Invocation
     std::filesystem::remove(first.log);  // it may link to an earlier array's log
     out << "# chuteflow stage job: " << first.name << "\n"
         << "export OMP_NUM_THREADS=" << first.threads << "\n"
-        << "exec " << shell_quote(first.argv) << "\n";
+        << shell_quote(first.argv) << " < /dev/null\n"
+        << "code=$?\n"
+        << exit_with_outcome(outcome_dir(), "$SLURM_JOB_ID", "");
   } else {
     // The manifest: one line per task, "<task id> <command line>"; each stage's log in the
     // runner's logs/ folder links to its task's SLURM output.
@@ -238,7 +257,11 @@ void SlurmExecutor::write_files(const Batch& batch, const std::vector<Invocation
         << "; the manifest holds each task's command line\n"
         << "export OMP_NUM_THREADS=" << first.threads << "\n"
         << "while read -r task command; do\n"
-        << "  if [ \"$task\" = \"$SLURM_ARRAY_TASK_ID\" ]; then eval \"exec $command\"; fi\n"
+        << "  if [ \"$task\" = \"$SLURM_ARRAY_TASK_ID\" ]; then\n"
+        << "    eval \"$command\" < /dev/null\n"
+        << "    code=$?\n"
+        << exit_with_outcome(outcome_dir(), "${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID}", "    ")
+        << "  fi\n"
         << "done < " << shell_quote(manifest.string()) << "\n"
         << "echo \"chuteflow: task $SLURM_ARRAY_TASK_ID is not in the manifest\" >&2\n"
         << "exit 2\n";
@@ -367,11 +390,17 @@ std::vector<JobUpdate> SlurmExecutor::poll(double wait_seconds) {
       it = seen.emplace(id, std::make_pair(line.substr(0, a), line.substr(a + 1))).first;
     }
     job.unseen = 0;
-    const JobState state = job_state_from_slurm(it->second.first);
+    JobState state = job_state_from_slurm(it->second.first);
     if (state == job.state) continue;
-    job.state = state;
     std::string reason;
-    if (is_final(state) && state != JobState::kSucceeded) {
+    if (state == JobState::kSucceeded &&
+        std::filesystem::exists(outcome_dir() / (id + ".unstable"))) {
+      state = JobState::kUnstable;
+      reason = "unstable: recorded in the catalog (stage exit code " +
+               std::to_string(kExitUnstable) + "; SLURM job " + id + " COMPLETED)";
+    }
+    job.state = state;
+    if (is_final(state) && !has_recorded_result(state)) {
       reason = "SLURM job " + id + " State=" + it->second.first + " Reason=" + it->second.second;
     }
     updates.push_back({job.handle, state, reason});

@@ -1,7 +1,8 @@
 // Runs invocations as SLURM batch jobs: stage executions become `sbatch` jobs, sweeps of the
 // same stage one job array (sbatch --array, a per-task manifest of command lines), dependencies
 // --dependency=afterok:<ids> or, task by task between arrays, aftercorr:<array> (with
-// --kill-on-invalid-dep=yes, so that SLURM cancels a job whose input failed), threads
+// --kill-on-invalid-dep=yes, so that SLURM cancels a job whose input failed; a stage that exits
+// kExitUnstable ends its job with exit 0 and a marker, reported as kUnstable), threads
 // --cpus-per-task, partition/account/time limit and extra options from the workflow's "slurm"
 // section or the command line. Job states come from `squeue --states=all --array` and, for jobs
 // squeue no longer lists, from `sacct`; a job that did not complete is reported with SLURM's
@@ -81,6 +82,9 @@ class SlurmExecutor final : public Executor {
   std::string submit_batch(const Batch& batch, const std::vector<Invocation>& invocations);
   std::filesystem::path script_path(const Batch& batch,
                                     const std::vector<Invocation>& invocations) const;
+  /// Where job scripts leave "<SLURM id>.unstable" for a stage that exited kExitUnstable (the
+  /// job itself exits 0 so that its dependents run).
+  std::filesystem::path outcome_dir() const;
   void write_files(const Batch& batch, const std::vector<Invocation>& invocations,
                    const std::filesystem::path& script) const;
 

@@ -266,6 +266,11 @@ int run(StageKind stage, const CommonOptions& common, const StageFlags& flags) {
         {&catalogs.primary(), *catalogs.primary().execution(report.execution)}, "prediction");
     std::cout << std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size()) << "\n";
   }
+  if (report.status == db::Status::kUnstable) {
+    std::cerr << stage_name(stage) << ": unstable (recorded as execution " << report.execution.value
+              << "): " << report.message << "\n";
+    return kExitUnstable;
+  }
   return kExitOk;
 }
 

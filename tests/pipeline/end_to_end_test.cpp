@@ -3,7 +3,8 @@
 // date, editing the angle reruns only that scene's flow and sample; a `chuteflow run` killed with
 // SIGKILL during a flow, after a checkpoint, resumes from it on the rerun and ends bit for bit
 // equal to an uninterrupted run; a runner stopped with SIGTERM stops its stages before it exits;
-// a flow on an unstable settle exits "blocked".
+// an unstable flow exits 4, is recorded and sampled as unstable and is not rerun; a flow on an
+// unstable settle exits "blocked".
 #include "db/catalog.h"
 #include "db/query.h"
 #include "dem/scene.h"
@@ -235,6 +236,66 @@ TEST_F(EndToEnd, ATerminatedRunnerStopsItsStagesAndTheRerunCompletes) {
 
   ASSERT_EQ(run("c.db", "c2.log"), 0) << text("c2.log");
   EXPECT_THAT(text("c2.log"), HasSubstr("finished  sample theta_deg=24"));
+}
+
+TEST_F(EndToEnd, AnUnstableFlowExitsFourIsRecordedAndIsNotRerun) {
+  // The tiny scene's grains (1e5 Pa) overlap by ~0.02 d at rest; an overlap limit of 0.01 d makes
+  // its flow unstable at once, as a too large dt would (docs/stability.md).
+  std::string workflow = kTinyWorkflow;
+  workflow.replace(workflow.find("\"checkpoint_interval\": 2"), 24,
+                   "\"checkpoint_interval\": 2, \"instability\": {\"max_overlap_fraction\": 0.01, "
+                   "\"warn_overlap_fraction\": 0.005}");
+  std::ofstream(dir_ / "unstable.json") << workflow;
+  const int first = run("u.db", "u1.log", "unstable.json");
+  EXPECT_EQ(first, 4) << text("u1.log");  // kExitUnstable: neither done (0) nor failed (1)
+  // The flow executable exited 4 (the executor says so); its sample still ran, to list the angle.
+  EXPECT_THAT(text("u1.log"), HasSubstr("unstable  flow theta_deg=24: unstable: recorded"));
+  EXPECT_THAT(text("u1.log"), HasSubstr("0 failed, 0 skipped"));
+  EXPECT_THAT(text("u1.log"), HasSubstr("unstable results (recorded"));
+  EXPECT_THAT(text("u1.log"), HasSubstr("flow theta_deg=24 (execution 2): unstable integration"));
+  EXPECT_THAT(flow_logs("u.db"), HasSubstr("flow: unstable (recorded as execution 2)"));
+  const nlohmann::json rows = bulk_view(dir_ / "u.db");
+  ASSERT_EQ(rows.size(), 1u) << rows.dump();
+  EXPECT_EQ(rows[0].at("status"), "unstable");
+  EXPECT_TRUE(rows[0].at("I").is_null()) << rows.dump();
+  // Nothing half-written: the unstable flow has no artifacts and no time series.
+  {
+    const db::Catalog catalog = db::Catalog::open(dir_ / "u.db");
+    db::ExecutionFilter filter;
+    filter.stage = "flow";
+    const std::vector<db::Execution> flows = catalog.executions(filter);
+    ASSERT_EQ(flows.size(), 1u);
+    EXPECT_EQ(flows[0].status, db::Status::kUnstable);
+    EXPECT_TRUE(catalog.artifacts(flows[0].id).empty());
+    EXPECT_TRUE(catalog.time_series(flows[0].id).empty());
+  }
+  // The second run reruns nothing, and says again what is unstable, with the same exit code.
+  EXPECT_EQ(run("u.db", "u2.log", "unstable.json"), 4) << text("u2.log");
+  EXPECT_THAT(text("u2.log"), HasSubstr("everything is up to date"));
+  EXPECT_THAT(text("u2.log"), ::testing::Not(HasSubstr("started")));
+  EXPECT_THAT(text("u2.log"), HasSubstr("flow theta_deg=24 (execution 2): unstable integration"));
+}
+
+TEST_F(EndToEnd, AnUnstableSettleSkipsItsFlowsAndSamplesWithTheReason) {
+  // dt = t_c is 3-5 x the largest stable dt (docs/stability.md): the settle blows up on the
+  // first impacts. Its flows cannot use an unstable bed; they are skipped, not failed.
+  std::string workflow = kTinyWorkflow;
+  workflow.replace(workflow.find("\"seed\": 3,"), 10,
+                   "\"seed\": 3, \"time_step\": {\"dt_fraction\": 1.0},");
+  workflow.replace(workflow.find("[24]"), 4, "[24, 26]");
+  std::ofstream(dir_ / "soft.json") << workflow;
+  EXPECT_EQ(run("s.db", "s1.log", "soft.json"), 4) << text("s1.log");
+  EXPECT_THAT(text("s1.log"), HasSubstr("unstable  settle"));
+  EXPECT_THAT(text("s1.log"), HasSubstr("skipped   flow theta_deg=24: input settle"));
+  EXPECT_THAT(text("s1.log"), HasSubstr("skipped   flow theta_deg=26: input settle"));
+  EXPECT_THAT(text("s1.log"), HasSubstr("skipped   sample theta_deg=26: input flow theta_deg=26 "
+                                        "is skipped"));
+  EXPECT_THAT(text("s1.log"), HasSubstr("0 failed, 4 skipped"));
+  // Only the settle is in the catalog; the plan now says why the rest does not run.
+  EXPECT_EQ(db::Catalog::open(dir_ / "s.db").executions().size(), 1u);
+  EXPECT_EQ(run("s.db", "s2.log", "soft.json"), 4) << text("s2.log");
+  EXPECT_THAT(text("s2.log"), HasSubstr("[blocked]    flow theta_deg=24"));
+  EXPECT_THAT(text("s2.log"), ::testing::Not(HasSubstr("started")));
 }
 
 TEST_F(EndToEnd, AFlowOnAnUnstableSettleExitsBlockedAndWritesNothing) {

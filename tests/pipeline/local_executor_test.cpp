@@ -1,7 +1,9 @@
 // LocalExecutor with small shell jobs: dependencies are respected, independent jobs run at the
-// same time (shown by a rendezvous, not by timing), a failure cancels its dependents.
+// same time (shown by a rendezvous, not by timing), a failure cancels its dependents, an unstable
+// stage (exit 4) releases them.
 #include "pipeline/local_executor.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -61,7 +63,8 @@ TEST_F(LocalExecutorTest, DependentStartsOnlyAfterItsInputSucceeded) {
 TEST_F(LocalExecutorTest, IndependentJobsRunTogether) {
   // Each job announces itself and waits (up to 10 s) for the other: with two slots both finish,
   // run one after the other they would both time out and fail.
-  const std::string wait_for = "for i in $(seq 100); do test -f %s && exit 0; sleep 0.1; done; exit 1";
+  const std::string wait_for =
+      "for i in $(seq 100); do test -f %s && exit 0; sleep 0.1; done; exit 1";
   auto script = [&](const std::string& me, const std::string& other) {
     char text[256];
     std::snprintf(text, sizeof text, wait_for.c_str(), other.c_str());
@@ -101,6 +104,25 @@ TEST_F(LocalExecutorTest, FailureCancelsDependentsAndNamesTheExitCode) {
   EXPECT_EQ(states.at(d).state, JobState::kSucceeded);
   EXPECT_FALSE(std::filesystem::exists(dir_ / "b.ran"));
   EXPECT_FALSE(std::filesystem::exists(dir_ / "c.ran"));
+}
+
+TEST_F(LocalExecutorTest, AnUnstableStageIsFinishedAndReleasesItsDependents) {
+  // Exit 4 (kExitUnstable): the stage recorded its result as unstable. Its dependents run (the
+  // sample of an unstable flow records the angle); exit 3 (blocked) is a failure and cancels them.
+  LocalExecutor executor(2);
+  const std::string flow = executor.submit(shell("flow", "exit 4"));
+  const std::string sample = executor.submit(shell("sample", "touch sample.ran", {flow}));
+  const std::string blocked = executor.submit(shell("blocked", "exit 3"));
+  const std::string after_blocked = executor.submit(shell("after", "touch after.ran", {blocked}));
+  const auto states = run_all(executor);
+  EXPECT_EQ(states.at(flow).state, JobState::kUnstable);
+  EXPECT_THAT(states.at(flow).reason, ::testing::HasSubstr("exit code 4"));
+  EXPECT_EQ(states.at(sample).state, JobState::kSucceeded) << states.at(sample).reason;
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "sample.ran"));
+  EXPECT_EQ(states.at(blocked).state, JobState::kFailed);
+  EXPECT_THAT(states.at(blocked).reason, ::testing::HasSubstr("blocked"));
+  EXPECT_EQ(states.at(after_blocked).state, JobState::kCancelled);
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "after.ran"));
 }
 
 TEST_F(LocalExecutorTest, ThreadsReachTheJobAsOmpNumThreads) {

@@ -9,7 +9,10 @@
 #   3. a flow task cancelled with scancel mid-run leaves the catalog as it was, is reported with
 #      SLURM's state, its sample is cancelled by SLURM, and the rerun submits only those two;
 #   4. a job that exceeds its time limit, and one that cannot start, are reported TIMEOUT and
-#      FAILED with SLURM's reasons and merge nothing.
+#      FAILED with SLURM's reasons and merge nothing;
+#   5. unstable flows (stage exit 4) are reported unstable, their samples still run and list the
+#      angles as unstable, the run exits 4 and its rerun is up to date (exit 4 again);
+#   6. the flows and samples of an unstable settle are skipped with the reason, none left queued.
 # Every daemon runs under `timeout` and is stopped (by pid) on exit, after its jobs are cancelled.
 # Exits 77 (ctest: skipped) where SLURM cannot run: not root, or slurm-wlm/munge not installed.
 # Usage: slurm_test.sh BIN_DIR
@@ -222,4 +225,41 @@ cat bad.log
 grep -q "failed *flow theta_deg=24: SLURM job [0-9]* State=FAILED Reason=JobLaunchFailure" bad.log ||
   fail "the failure was not reported with SLURM's reason"
 [ "$(executions slurm.db)" -eq "$((before + 4))" ] || fail "the failed job changed the catalog"
+echo "== unstable flows (stage exit 4): recorded, sampled, not rerun"
+# An overlap limit below the grains' resting overlap makes both flows (one job array) unstable at
+# once; their job scripts end 0 so that the samples (aftercorr) record the angles as unstable.
+sed -e 's/"name": "tiny"/"name": "unstable"/' \
+  -e 's/"checkpoint_interval": 10/"checkpoint_interval": 10, "instability": {"max_overlap_fraction": 0.002, "warn_overlap_fraction": 0.001}/' \
+  tiny.json > unstable.json
+code=0
+cf run unstable.json --catalog unstable.db --executor slurm > unstable.log 2>&1 || code=$?
+cat unstable.log
+[ "$code" -eq 4 ] || fail "an unstable workflow exited $code, not 4"
+[ "$(grep -c "^unstable  flow theta_deg=2[26]: unstable: recorded" unstable.log)" -eq 2 ] ||
+  fail "the two unstable flows were not reported as unstable"
+[ "$(grep -c "^unstable  sample theta_deg=2[26]" unstable.log)" -eq 2 ] ||
+  fail "the unstable flows' samples did not run"
+[ "$(cf query bulk --catalog unstable.db --format csv | grep -c ',unstable,')" -eq 2 ] ||
+  fail "the bulk view does not list both angles as unstable"
+code=0
+cf run unstable.json --catalog unstable.db --executor slurm > unstable2.log 2>&1 || code=$?
+[ "$code" -eq 4 ] && grep -q "everything is up to date" unstable2.log &&
+  grep -q "flow theta_deg=22 (execution [0-9]*): unstable integration" unstable2.log ||
+  { cat unstable2.log; fail "the second run of an unstable workflow is not up to date with exit 4"; }
+
+echo "== an unstable settle: its flows and samples are skipped, not failed or left pending"
+sed -e 's/"name": "tiny"/"name": "badbed"/' -e 's/"seed": 3,/"seed": 3, "time_step": {"dt_fraction": 1.0},/' \
+  tiny.json > badbed.json
+code=0
+timeout -k 5 120 "$bin/chuteflow" run badbed.json --catalog badbed.db --executor slurm > badbed.log 2>&1 ||
+  code=$?
+cat badbed.log
+[ "$code" -eq 4 ] || fail "a workflow with an unstable settle exited $code, not 4"
+grep -q "^unstable  settle" badbed.log || fail "the unstable settle was not reported"
+[ "$(grep -c "^skipped   flow theta_deg=2[26]: input settle base ended unstable" badbed.log)" -eq 2 ] ||
+  fail "the flows of the unstable settle were not skipped"
+[ "$(grep -c "^skipped   sample theta_deg=2[26]: input flow" badbed.log)" -eq 2 ] ||
+  fail "the samples of the skipped flows were not skipped"
+grep -q "0 failed, 4 skipped" badbed.log || fail "skipped stages counted as failures"
+[ -z "$(squeue -h -o %i)" ] || { squeue; fail "jobs left in the queue"; }
 echo "PASS ($SECONDS s)"
