@@ -86,6 +86,48 @@ std::optional<RheologyQuantity> rheology_quantity(fit::Quantity q) {
   return std::nullopt;
 }
 
+// A sample that judged its flow: done (steady or not), accelerating or arrested. Each has a bulk
+// row and a sample_result; an unstable one analysed nothing.
+bool has_flow_outcome(db::Status status) {
+  return status == db::Status::kDone || status == db::Status::kAccelerating ||
+         status == db::Status::kArrested;
+}
+
+// The steady window a sample analysed (its profiles, bulk averages and spectra are over it), from
+// the sample_result artifact: "window": {"start", "end"}, "steady": {"verdict"}.
+struct SteadyWindow {
+  double from = kMissing;
+  double to = kMissing;
+  std::string no_window_reason;
+};
+
+SteadyWindow steady_window(const db::Catalog& catalog, const db::Execution& sample) {
+  SteadyWindow window;
+  window.no_window_reason = "its sample stored no steady window";
+  for (const auto& a : catalog.artifacts(sample.id)) {
+    if (a.role != "sample_result") continue;
+    const std::vector<std::byte> bytes = catalog.read_artifact(a.artifact.hash);
+    const auto document = nlohmann::json::parse(
+        reinterpret_cast<const char*>(bytes.data()),
+        reinterpret_cast<const char*>(bytes.data()) + bytes.size(), nullptr, false);
+    if (document.is_discarded() || !document.is_object()) return window;
+    const auto group = [&](const char* key) {
+      const auto it = document.find(key);
+      return it != document.end() && it->is_object() ? *it : nlohmann::json::object();
+    };
+    window.from = json_number(group("window"), "start");
+    window.to = json_number(group("window"), "end");
+    const nlohmann::json verdict = group("steady").value("verdict", nlohmann::json());
+    if (std::isfinite(window.from)) {
+      window.no_window_reason.clear();
+    } else if (verdict.is_string() && verdict != "steady") {
+      window.no_window_reason = "not steady: " + verdict.get<std::string>();
+    }
+    return window;
+  }
+  return window;
+}
+
 // The catalog's executions, each with the label of the flow it belongs to.
 class Runs {
  public:
@@ -100,7 +142,7 @@ class Runs {
       executions_.push_back(std::move(e));
     }
     for (const auto& e : executions_) {
-      if (e.key.stage != "sample" || e.status != db::Status::kDone) continue;
+      if (e.key.stage != "sample" || !has_flow_outcome(e.status)) continue;
       if (const auto bulk = catalog.bulk(e.id)) {
         const RunLabel label{std::to_string(e.id.value), bulk->theta_deg.value,
                              bulk->layer_height.value, bulk->box_x, bulk->box_z};
@@ -135,6 +177,37 @@ class Runs {
   std::map<std::int64_t, RunLabel> labels_;
 };
 
+// The flow's series that sample `e` read, with the steady window `e` analysed. h_bulk is the
+// sample's per-frame series over that window (the flow stage stores none); the flow's surface
+// height is another quantity and is not drawn in its place.
+void load_series(const db::Catalog& catalog, const Runs& runs, const db::Execution& e,
+                 ReportData& data) {
+  const auto flow_id = runs.input_execution(e);
+  if (!flow_id) return;
+  const auto series = catalog.time_series(*flow_id, "flow");
+  if (!series) return;
+  const auto* t = column(*series, "t");
+  if (!t) return;
+  FlowSeries flow;
+  flow.label = runs.label(e);
+  flow.time = *t;
+  flow.kinetic_energy = copy_or_missing(column(*series, "ke"), t->size());
+  flow.y_com = copy_or_missing(column(*series, "y_com"), t->size());
+  flow.bulk_height = copy_or_missing(column(*series, "h_bulk"), t->size());
+  const auto sampled = catalog.time_series(e.id, "sample");
+  const auto* sampled_t = sampled ? column(*sampled, "t") : nullptr;
+  const auto* sampled_h = sampled ? column(*sampled, "h_bulk") : nullptr;
+  if (sampled_t && sampled_h) {
+    flow.bulk_height_time = *sampled_t;
+    flow.bulk_height = *sampled_h;
+  }
+  const SteadyWindow window = steady_window(catalog, e);
+  flow.steady_from = window.from;
+  flow.steady_to = window.to;
+  flow.no_window_reason = window.no_window_reason;
+  data.series.push_back(std::move(flow));
+}
+
 void load_sample(const db::Catalog& catalog, const Runs& runs, const db::Execution& e,
                  ReportData& data) {
   const auto bulk = catalog.bulk(e.id);
@@ -159,18 +232,7 @@ void load_sample(const db::Catalog& catalog, const Runs& runs, const db::Executi
       data.spectra.push_back({label, *q, s.frequency, s.amplitude, s.dominant_frequency});
     }
   }
-  if (const auto flow_id = runs.input_execution(e)) {
-    if (const auto series = catalog.time_series(*flow_id, "flow")) {
-      const auto* t = column(*series, "t");
-      if (t) {
-        const auto* height = column(*series, "h_bulk");
-        if (!height) height = column(*series, "surface_height");
-        data.series.push_back({label, *t, copy_or_missing(column(*series, "ke"), t->size()),
-                               copy_or_missing(column(*series, "y_com"), t->size()),
-                               copy_or_missing(height, t->size()), kMissing});
-      }
-    }
-  }
+  load_series(catalog, runs, e, data);
 }
 
 void load_fit(const db::FitRecord& record, const ReportData& data, std::vector<LawFit>& fits) {
@@ -359,6 +421,11 @@ ReportData load_report_data(const db::Catalog& catalog, const ReportFilter& filt
     data.runs.push_back({runs.label(e), e.key.stage, std::string(db::to_string(e.status)),
                          e.wall_time.value_or(kMissing),
                          e.particle_steps_per_second.value_or(kMissing)});
+    // A run that did not become steady still shows its approach (Fig. 3) and, in Fig. 15, why
+    // it has no steady window.
+    if (e.key.stage == "sample" && has_flow_outcome(e.status) && e.status != db::Status::kDone) {
+      load_series(catalog, runs, e, data);
+    }
     if (e.status != db::Status::kDone) continue;
     if (e.key.stage == "sample") load_sample(catalog, runs, e, data);
     if (e.key.stage == "predict") load_predictions(catalog, runs, e, data);

@@ -4,7 +4,9 @@
 //
 // What each record is read from (see docs/report.md for the names):
 //   runs         every execution: stage, status, wall time, particle-steps/s
-//   series       the flow's time series "flow": t, ke, y_com, and h_bulk (else surface_height)
+//   series       the flow's time series "flow": t, ke, y_com (and h_bulk if it has one), for
+//                every sample that judged its flow (done, accelerating, arrested); h_bulk from
+//                the sample's series "sample"; the steady window from its "sample_result"
 //   bulk         the sample's bulk row and its scalars h_bulk, slip_velocity,
 //                steady_kinetic_energy, t95
 //   rheology     one point per sampled run: its bulk I, mu, phi, N1/P, N2/P

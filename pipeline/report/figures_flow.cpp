@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <utility>
 
@@ -90,29 +91,60 @@ Panel bulk_vs_theta(const ReportData& data, const ReportOptions& options,
   return panel;
 }
 
+// Lines of at most kNoteWidth characters (a 760 px panel holds about 105 at its font): the head,
+// then the items separated by "; ".
+std::vector<std::string> wrapped(const std::string& head, const std::vector<std::string>& items) {
+  constexpr std::size_t kNoteWidth = 95;
+  std::vector<std::string> lines = {head};
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    const std::string item = items[k] + (k + 1 < items.size() ? ";" : "");
+    if (lines.back().size() + item.size() + 1 > kNoteWidth && lines.back() != head) {
+      lines.push_back("    ");
+    }
+    lines.back() += (lines.back().back() == ' ' ? "" : " ") + item;
+  }
+  return lines;
+}
+
+// Fig. 15: each run from the start t0 of the steady window its sample analysed (the window its
+// spectra are over), for at most options.oscillation_window; a run without a stored window is not
+// drawn from some other window but named under the plot, with the reason.
 Panel window_panel(const ReportData& data, const ReportOptions& options,
                    const figure::Styles& styles, const figure::Sweep& sweep, bool centre_of_mass) {
   Panel panel{centre_of_mass ? "fig15b_centre_of_mass_time" : "fig15a_bulk_height_time", {}};
   panel.plot.title = std::string(centre_of_mass ? "Centre of mass" : "Bulk layer height") +
-                     " in steady flow (" + sweep.describe() + ")";
+                     " in the steady window (" + sweep.describe() + ")";
   panel.plot.x.label = "t − t_0 [√(d/g)]";
   panel.plot.y.label = centre_of_mass ? "y_{com} [d]" : "h_{bulk} [d]";
-  panel.plot.no_data_reason = "no steady time series";
+  constexpr double kNoEnd = std::numeric_limits<double>::infinity();
+  std::vector<std::string> without_window;
   for (const auto* s : sorted_by_angle(data, sweep)) {
     if (s->time.empty()) continue;
-    // Without a steady-state verdict, show the last window of the run.
-    const double t0 = std::isfinite(s->steady_from) ? s->steady_from
-                                                    : s->time.back() - options.oscillation_window;
+    const std::string angle = figure::angle_title(s->label.theta_deg);
+    const double t0 = s->steady_from;
+    if (!std::isfinite(t0)) {
+      without_window.push_back(
+          angle + (s->no_window_reason.empty() ? "" : " (" + s->no_window_reason + ")"));
+      continue;
+    }
+    const double end = std::min(t0 + options.oscillation_window,
+                                std::isfinite(s->steady_to) ? s->steady_to : kNoEnd);
+    const auto& times =
+        centre_of_mass || s->bulk_height_time.empty() ? s->time : s->bulk_height_time;
     const auto& values = centre_of_mass ? s->y_com : s->bulk_height;
     std::vector<double> t, y;
-    for (std::size_t k = 0; k < std::min(s->time.size(), values.size()); ++k) {
-      if (s->time[k] >= t0 && s->time[k] <= t0 + options.oscillation_window) {
-        t.push_back(s->time[k] - t0);
+    for (std::size_t k = 0; k < std::min(times.size(), values.size()); ++k) {
+      if (times[k] >= t0 && times[k] <= end) {
+        t.push_back(times[k] - t0);
         y.push_back(values[k]);
       }
     }
-    panel.plot.series.push_back(figure::line(figure::angle_title(s->label.theta_deg), t, y,
-                                             styles.angle_colour(s->label.theta_deg)));
+    panel.plot.series.push_back(figure::line(angle, t, y, styles.angle_colour(s->label.theta_deg)));
+  }
+  panel.plot.no_data_reason =
+      without_window.empty() ? "no time series in a steady window" : "no run with a steady window";
+  if (!without_window.empty()) {
+    panel.plot.notes = wrapped("no steady window, not drawn: ", without_window);
   }
   return panel;
 }
@@ -384,8 +416,8 @@ std::vector<FigureSection> oscillation_figures(const ReportData& data,
   return {
       {"fig15",
        "Fig. 15: steady oscillations",
-       "Bulk layer height and centre of mass over a window of the steady flow, from the start t_0 "
-       "of the steady state.",
+       "Bulk layer height and centre of mass from the start t_0 of the steady window each run's "
+       "sample analysed (the window of its spectra); a run without one is named under the plot.",
        {window_panel(data, options, styles, sweep, false),
         window_panel(data, options, styles, sweep, true)}},
       {"fig16",

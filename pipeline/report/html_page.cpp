@@ -75,6 +75,7 @@ std::string figures_html(const std::vector<FigureSection>& sections, const std::
           << "\" height=\"" << style.height_px << "\" alt=\"" << html_escape(panel.plot.title)
           << "\"><figcaption>" << title;
       if (!has_data) out << " — no data: " << html_escape(panel.plot.no_data_reason);
+      for (const auto& note : panel.plot.notes) out << "<br>" << html_escape(note);
       out << "</figcaption></figure>\n";
     }
     out << "</div>\n</section>\n";

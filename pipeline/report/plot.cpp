@@ -155,9 +155,23 @@ std::string gnuplot_script(const Plot& plot, const std::filesystem::path& data_f
         << "set object 1 rectangle from graph 0.02,0.04 to graph 0.98,0.96 fillcolor rgb '#f4f4f4' "
            "fillstyle solid 1.0 border lc rgb '#999999' lw 1\n"
         << "set label 1 " << gnuplot_quote("no data: " + reason)
-        << " at graph 0.5,0.5 center noenhanced font ',14' textcolor rgb '#444444' front\n"
-        << "plot [0:1][0:1] 2 notitle\n";
+        << " at graph 0.5,0.5 center noenhanced font ',14' textcolor rgb '#444444' front\n";
+    for (std::size_t k = 0; k < plot.notes.size(); ++k) {
+      out << "set label " << k + 2 << ' ' << gnuplot_quote(plot.notes[k]) << " at graph 0.5,"
+          << 0.42 - 0.06 * static_cast<double>(k)
+          << " center noenhanced textcolor rgb '#444444' front\n";
+    }
+    out << "plot [0:1][0:1] 2 notitle\n";
     return out.str();
+  }
+  if (!plot.notes.empty()) {
+    // Room under the x label for one line per note, in a dark red that reads as a caveat.
+    out << "set bmargin " << 4 + plot.notes.size() << '\n';
+    for (std::size_t k = 0; k < plot.notes.size(); ++k) {
+      out << "set label " << k + 1 << ' ' << gnuplot_quote(plot.notes[k]) << " at screen 0.01,"
+          << 0.015 + 0.034 * static_cast<double>(plot.notes.size() - 1 - k)
+          << " left noenhanced textcolor rgb '#8b0000'\n";
+    }
   }
   out << "set xlabel " << gnuplot_quote(plot.x.label) << '\n'
       << "set ylabel " << gnuplot_quote(plot.y.label) << '\n'

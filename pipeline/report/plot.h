@@ -45,6 +45,8 @@ struct Plot {
   Axis y;
   std::vector<Series> series;
   std::string no_data_reason;  // shown when no series has a finite point
+  /// Lines written under the plot (or under the no-data reason), e.g. runs left out and why.
+  std::vector<std::string> notes;
 
   bool has_data() const;
 };

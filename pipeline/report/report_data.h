@@ -33,7 +33,7 @@ struct RunRecord {
   double particle_steps_per_s = kMissing;
 };
 
-/// Time series of one flow run.
+/// Time series of one flow run, with the steady window its sample analysed.
 struct FlowSeries {
   RunLabel label;
   std::vector<double> time;            // [sqrt(d/g)]
@@ -41,6 +41,12 @@ struct FlowSeries {
   std::vector<double> y_com;           // centre of mass height [d]
   std::vector<double> bulk_height;     // bulk flowing layer height h_bulk [d]
   double steady_from = kMissing;       // start of the steady window t0 [sqrt(d/g)]
+  double steady_to = kMissing;         // its end; NaN: the end of the series
+  /// Why there is no steady window (e.g. "accelerating"), when steady_from is NaN.
+  std::string no_window_reason;
+  /// The times of bulk_height when it was measured apart from the rest (the sample's profile
+  /// frames); empty: bulk_height is sampled at `time`.
+  std::vector<double> bulk_height_time;
 };
 
 /// A value with its standard error (NaN when unknown).

@@ -5,6 +5,8 @@
 #include "pipeline/report/report.h"
 #include "pipeline/stages/stage_configs.h"
 
+#include "db/sha256.h"
+
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -25,6 +27,31 @@ void collect(const StageRequest& request, Resolver& resolver, std::set<std::int6
 }
 
 }  // namespace
+
+std::filesystem::path accuracy_points_path(const nlohmann::json& config) {
+  const auto it = config.find("accuracy_points");
+  if (it == config.end()) return kDefaultAccuracyPoints;
+  if (!it->is_string() || it->get<std::string>().empty()) {
+    throw InputError("report.accuracy_points = " + it->dump() +
+                     ": must be a non-empty path (default " + kDefaultAccuracyPoints + ")");
+  }
+  return it->get<std::string>();
+}
+
+nlohmann::json canonical_report_config(const nlohmann::json& config) {
+  const std::filesystem::path path = accuracy_points_path(config);
+  nlohmann::json canonical = config;
+  canonical["accuracy_points_sha256"] = nullptr;
+  if (!std::filesystem::exists(path)) return canonical;
+  std::ifstream in(path, std::ios::binary);
+  if (!in || !std::filesystem::is_regular_file(path)) {
+    throw InputError("report.accuracy_points = " + path.string() + ": cannot be read");
+  }
+  std::stringstream bytes;
+  bytes << in.rdbuf();
+  canonical["accuracy_points_sha256"] = db::sha256_hex(bytes.str());
+  return canonical;
+}
 
 StageReport run_report(const StageRequest& request, StageContext& context,
                        const db::Catalog& results) {
@@ -49,8 +76,8 @@ StageReport run_report(const StageRequest& request, StageContext& context,
   for (std::int64_t id : ids) filter.executions.push_back(db::ExecutionId{id});
   // The accuracy study is no stage: its points are read from the study's results file (relative
   // to the folder the runner was started in, the repository root for the quickstart).
-  filter.accuracy_points =
-      request.config.value("accuracy_points", std::string(kDefaultAccuracyPoints));
+  // The file whose hash is in the key (canonical_report_config).
+  filter.accuracy_points = accuracy_points_path(request.config);
 
   db::Catalog& catalog = context.catalogs.primary();
   report.execution = catalog.begin_execution(resolution.key);

@@ -3,6 +3,7 @@
 #include "pipeline/errors.h"
 #include "pipeline/json_fields.h"
 #include "pipeline/sample/sample_config.h"
+#include "pipeline/stages/report_stage.h"
 
 #include "db/query.h"
 #include "dem/scene.h"
@@ -150,7 +151,7 @@ nlohmann::json canonical_stage_config(StageKind stage, const nlohmann::json& con
     case StageKind::predict:
       return canonical_predict(config);
     case StageKind::report:
-      return config;
+      return canonical_report_config(config);
   }
   return config;
 }

@@ -18,6 +18,7 @@ chuteflow_add_test(report_unit_test
   SOURCES
     ${report_test_dir}/confidence_band_test.cpp
     ${report_test_dir}/html_page_test.cpp
+    ${report_test_dir}/oscillation_figure_test.cpp
     ${report_test_dir}/pareto_test.cpp
     ${report_test_dir}/plot_test.cpp
     ${report_test_dir}/vtk_writer_test.cpp
@@ -25,3 +26,11 @@ chuteflow_add_test(report_unit_test
 chuteflow_add_test(report_catalog_test
   SOURCES ${report_test_dir}/catalog_loader_test.cpp
   LIBS chuteflow::report chuteflow::db chuteflow::fit)
+# The report stage's key (the accuracy points file's hash) and `chuteflow report` itself (a few
+# seconds: two reports of an empty catalog are drawn).
+chuteflow_add_test(report_stage_test
+  SOURCES ${report_test_dir}/report_stage_test.cpp
+  LIBS chuteflow::pipeline chuteflow::db)
+target_compile_definitions(report_stage_test PRIVATE
+  CHUTEFLOW_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(report_stage_test chuteflow)

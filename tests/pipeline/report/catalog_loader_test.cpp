@@ -73,6 +73,14 @@ TEST_F(CatalogLoaderTest, ReadsRunsSeriesBulkProfilesSpectraFitsAndPredictions) 
       {"steady", {1.0, 2.0}, {{"vx", {1.0, 2.0}, {0.1, 0.1}}, {"phi", {0.55, 0.54}, {0.0, 0.0}}}});
   sample.spectra.push_back({"y_com", {0.1, 0.2}, {0.01, 0.05}, 0.2, 0.1, "oscillating"});
   sample.spectra.push_back({"other", {0.1}, {0.0}, 0.1, 0.1, ""});
+  // The steady window the sample analysed and its per-frame h_bulk over it.
+  const std::string analysis =
+      R"({"steady": {"verdict": "steady", "onset_time": 1.0}, "window": {"start": 1.0, "end": 2.0}})";
+  sample.artifacts.push_back(
+      {"sample_result",
+       catalog.store_artifact("sample_result", std::as_bytes(std::span(analysis)))});
+  sample.time_series.push_back(
+      {"sample", {{"t", {1.0, 1.5, 2.0}}, {"h_bulk", {45.0, 46.0, 45.5}}}});
   const auto sample_id = run(catalog, "sample", {{"window", 100}}, {frames_ref.hash}, sample);
 
   db::StageOutputs fit;
@@ -126,7 +134,12 @@ TEST_F(CatalogLoaderTest, ReadsRunsSeriesBulkProfilesSpectraFitsAndPredictions) 
 
   ASSERT_EQ(data.series.size(), 1u);
   EXPECT_EQ(data.series[0].kinetic_energy, (std::vector<double>{0.0, 3.0, 4.0}));
-  EXPECT_EQ(data.series[0].bulk_height, (std::vector<double>{20.0, 21.0, 20.5}));
+  // h_bulk is the sample's, at its own times; the flow's surface height is not drawn for it.
+  EXPECT_EQ(data.series[0].bulk_height, (std::vector<double>{45.0, 46.0, 45.5}));
+  EXPECT_EQ(data.series[0].bulk_height_time, (std::vector<double>{1.0, 1.5, 2.0}));
+  EXPECT_EQ(data.series[0].steady_from, 1.0);
+  EXPECT_EQ(data.series[0].steady_to, 2.0);
+  EXPECT_EQ(data.series[0].no_window_reason, "");
   EXPECT_EQ(data.series[0].label.theta_deg, 26.0);
 
   ASSERT_EQ(data.bulk.size(), 1u);
@@ -172,6 +185,44 @@ TEST_F(CatalogLoaderTest, ReadsRunsSeriesBulkProfilesSpectraFitsAndPredictions) 
   EXPECT_EQ(data.predictions[0].layer_height, 40.0);
   ASSERT_EQ(data.predicted_profiles.size(), 1u);
   EXPECT_EQ(data.predicted_profiles[0].label.run_id, data.profiles[0].label.run_id);
+}
+
+// An accelerating run has no steady window: its series still comes (Fig. 3 shows its approach)
+// with the reason, and it gives no bulk or rheology row.
+TEST_F(CatalogLoaderTest, ANonSteadyRunComesWithoutAWindowAndSaysWhy) {
+  auto catalog = db::Catalog::open(dir_ / "accelerating.db");
+  const std::string frames = "frames";
+  const auto frames_ref =
+      catalog.store_artifact("profile_frames", std::as_bytes(std::span(frames)));
+  db::StageOutputs flow;
+  flow.artifacts.push_back({"profile_frames", frames_ref});
+  flow.time_series.push_back(
+      {"flow", {{"t", {0.0, 1.0}}, {"ke", {1.0, 2.0}}, {"y_com", {5.0, 5.1}}}});
+  run(catalog, "flow", {{"theta_deg", 40.0}}, {}, flow);
+  db::StageOutputs sample;
+  sample.status = db::Status::kAccelerating;
+  db::BulkResult bulk;
+  bulk.theta_deg = {40.0, 0.0};
+  bulk.layer_height = {10.0, 0.0};
+  bulk.inertial_number = bulk.phi = bulk.mu = bulk.n1_over_p =
+      bulk.n2_over_p = {kMissing, kMissing};
+  bulk.verdict = "accelerating";
+  sample.bulk = bulk;
+  const std::string analysis =
+      R"({"steady": {"verdict": "accelerating", "onset_time": null}, "window": {"start": null, "end": null}})";
+  sample.artifacts.push_back(
+      {"sample_result",
+       catalog.store_artifact("sample_result", std::as_bytes(std::span(analysis)))});
+  run(catalog, "sample", {{"window", 100}}, {frames_ref.hash}, sample);
+
+  const ReportData data = load_report_data(catalog);
+  ASSERT_EQ(data.series.size(), 1u);
+  EXPECT_EQ(data.series[0].label.theta_deg, 40.0);
+  EXPECT_EQ(data.series[0].label.layer_height, 10.0) << "labelled by its sample";
+  EXPECT_TRUE(std::isnan(data.series[0].steady_from));
+  EXPECT_EQ(data.series[0].no_window_reason, "not steady: accelerating");
+  EXPECT_TRUE(data.bulk.empty());
+  EXPECT_TRUE(data.rheology.empty());
 }
 
 TEST_F(CatalogLoaderTest, ReadsTheAccuracyStudysPoints) {
