@@ -52,7 +52,7 @@ std::vector<double> copy_or_missing(const std::vector<double>* values, std::size
   return values ? *values : std::vector<double>(size, kMissing);
 }
 
-Profile to_report_profile(const db::Profile& stored, RunLabel label) {
+Profile to_report_profile(const db::Profile& stored, RunLabel label, std::string laws = "") {
   const std::size_t n = stored.y.size();
   return {std::move(label),
           stored.y,
@@ -62,7 +62,8 @@ Profile to_report_profile(const db::Profile& stored, RunLabel label) {
           copy_or_missing(field(stored, "pressure"), n),
           copy_or_missing(field(stored, "tau_yx"), n),
           copy_or_missing(field(stored, "n1"), n),
-          copy_or_missing(field(stored, "n2"), n)};
+          copy_or_missing(field(stored, "n2"), n),
+          std::move(laws)};
 }
 
 std::optional<SpectrumQuantity> spectrum_quantity(const std::string& signal) {
@@ -318,7 +319,7 @@ void load_predictions(const db::Catalog& catalog, const Runs& runs, const db::Ex
     for (const auto& compared : runs.executions()) {
       if (compared.id != *p.compared_run) continue;
       for (const auto& profile : p.profiles) {
-        data.predicted_profiles.push_back(to_report_profile(profile, runs.label(compared)));
+        data.predicted_profiles.push_back(to_report_profile(profile, runs.label(compared), laws));
       }
     }
   }
@@ -369,7 +370,7 @@ std::vector<LawSource> law_sources(const db::Catalog& catalog, const Runs& runs,
 // the JFP laws. The workflow records those it asks for; the others are computed here from the same
 // laws (fit::predict_bulk, milliseconds each) at the recorded angles and settled heights, with
 // no slip (the predict stage's default).
-void complete_predictions(const db::Catalog& catalog, const Runs& runs, ReportData& data) {
+void complete_predictions(const std::vector<LawSource>& sources, ReportData& data) {
   std::vector<std::pair<double, double>> scenes;  // (theta, settled height) of recorded ones
   for (const auto& p : data.predictions) {
     const bool known = std::any_of(scenes.begin(), scenes.end(), [&](const auto& s) {
@@ -380,7 +381,7 @@ void complete_predictions(const db::Catalog& catalog, const Runs& runs, ReportDa
   }
   if (scenes.empty()) return;
   const std::vector<BulkPrediction> recorded = data.predictions;
-  for (const LawSource& source : law_sources(catalog, runs, data)) {
+  for (const LawSource& source : sources) {
     for (const auto& [theta, height] : scenes) {
       for (bool with_nsd : {true, false}) {
         const bool have = std::any_of(recorded.begin(), recorded.end(), [&](const auto& p) {
@@ -406,6 +407,74 @@ void complete_predictions(const db::Catalog& catalog, const Runs& runs, ReportDa
         } catch (const std::exception&) {
           // Laws that cannot be evaluated here give no line.
         }
+      }
+    }
+  }
+}
+
+// The predicted profile of one DEM run from `source`, at the run's θ, settled height and slip
+// velocity (as fit::compare_to_dem predicts), on 101 heights from the base to the predicted
+// surface; none when the laws give no steady flow there.
+std::optional<Profile> predicted_profile(const LawSource& source, const Profile& dem,
+                                         double slip_velocity) {
+  const fit::Scene scene{dem.label.theta_deg, dem.label.layer_height,
+                         std::isfinite(slip_velocity) ? slip_velocity : 0.0};
+  fit::BulkPrediction prediction;
+  try {
+    prediction = fit::predict_bulk(source.rheology, scene, fit::PredictOptions{});
+  } catch (const std::exception&) {
+    return std::nullopt;  // laws or a scene that cannot be evaluated give no line
+  }
+  if (!prediction.state) return std::nullopt;
+  constexpr int kPoints = 101;
+  std::vector<double> y;
+  for (int k = 0; k < kPoints; ++k) y.push_back(prediction.state->height * k / (kPoints - 1));
+  const fit::ProfilePrediction predicted = fit::predict_profiles(prediction, y);
+  // fit gives |tau_yx|; the DEM's tau_yx has the sign of its frame, which the line takes.
+  double dem_shear = 0.0;
+  for (double tau : dem.shear_stress) {
+    if (std::isfinite(tau)) dem_shear += tau;
+  }
+  std::vector<double> shear = predicted.field(fit::ProfileField::kShearStress);
+  if (dem_shear < 0.0) {
+    for (double& tau : shear) tau = -tau;
+  }
+  return Profile{dem.label,
+                 predicted.y,
+                 predicted.field(fit::ProfileField::kVelocity),
+                 predicted.field(fit::ProfileField::kSolidsFraction),
+                 predicted.inertial,
+                 predicted.field(fit::ProfileField::kPressure),
+                 shear,
+                 predicted.field(fit::ProfileField::kN1),
+                 predicted.field(fit::ProfileField::kN2),
+                 source.laws};
+}
+
+// Figs. 5-12 draw each DEM profile with the one predicted for it. The predict stage records bulk
+// values only, so a run without a recorded predicted profile gets one computed here, from the
+// workflow's fitted laws where they give a steady flow, else from the paper's.
+void complete_predicted_profiles(const std::vector<LawSource>& sources, ReportData& data) {
+  std::vector<const LawSource*> ordered;
+  for (const auto& source : sources) {
+    if (source.laws != "patro2024") ordered.push_back(&source);
+  }
+  for (const auto& source : sources) {
+    if (source.laws == "patro2024") ordered.push_back(&source);
+  }
+  for (const Profile& dem : data.profiles) {
+    const bool recorded =
+        std::any_of(data.predicted_profiles.begin(), data.predicted_profiles.end(),
+                    [&](const Profile& p) { return p.label.run_id == dem.label.run_id; });
+    if (recorded) continue;
+    double slip = kMissing;
+    for (const auto& b : data.bulk) {
+      if (b.label.run_id == dem.label.run_id) slip = b.slip_velocity.value;
+    }
+    for (const LawSource* source : ordered) {
+      if (auto predicted = predicted_profile(*source, dem, slip)) {
+        data.predicted_profiles.push_back(std::move(*predicted));
+        break;
       }
     }
   }
@@ -447,7 +516,9 @@ ReportData load_report_data(const db::Catalog& catalog, const ReportFilter& filt
       if (!known) data.fits.push_back(std::move(law));
     }
   }
-  complete_predictions(catalog, runs, data);
+  const std::vector<LawSource> sources = law_sources(catalog, runs, data);
+  complete_predictions(sources, data);
+  complete_predicted_profiles(sources, data);
   if (!filter.accuracy_points.empty() && std::filesystem::exists(filter.accuracy_points)) {
     data.accuracy = read_accuracy_points(filter.accuracy_points);
   }

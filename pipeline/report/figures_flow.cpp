@@ -278,6 +278,9 @@ Panel dominant_frequency(const ReportData& data, const ReportOptions& options,
                             : "Dominant frequency vs θ (" + sweep.describe() + ")";
   panel.plot.x.label = by_box ? "base length [d]" : figure::kTheta;
   panel.plot.y.label = "dominant frequency [√(g/d)]";
+  // Symbols at the first and last angle stand off the frame.
+  panel.plot.x.margin = true;
+  panel.plot.y.margin = true;
   panel.plot.no_data_reason = "no spectra with a dominant frequency";
   int colour = 0;
   for (SpectrumQuantity q : kSpectrumQuantities) {

@@ -60,6 +60,15 @@ const Profile* predicted_for(const ReportData& data, const RunLabel& label) {
   return nullptr;
 }
 
+// Says where the lines come from, or that there are none.
+std::string lines_note(const std::vector<std::string>& laws) {
+  if (laws.empty()) return "no predicted lines: no laws give a steady flow at these runs";
+  std::string names;
+  for (const auto& law : laws) names += (names.empty() ? "" : ", ") + (law.empty() ? "?" : law);
+  return "lines: predicted from the " + names +
+         " laws at each run's θ, settled height and slip velocity";
+}
+
 FigureSection profile_section(const ReportData& data, const ReportOptions& options,
                               const figure::Styles& styles, double box, double height,
                               std::size_t height_index, bool high) {
@@ -93,6 +102,7 @@ FigureSection profile_section(const ReportData& data, const ReportOptions& optio
     panel.plot.y.label = axis.label;
     panel.plot.no_data_reason =
         "no profiles for " + format_number(height) + "d layers with " + range;
+    std::vector<std::string> laws;  // of the predicted lines drawn
     for (const auto* p : chosen) {
       const double theta = p->label.theta_deg;
       panel.plot.series.push_back(
@@ -101,8 +111,12 @@ FigureSection profile_section(const ReportData& data, const ReportOptions& optio
       if (const auto* predicted = predicted_for(data, p->label)) {
         panel.plot.series.push_back(
             figure::line("", predicted->y, (*predicted).*axis.member, styles.angle_colour(theta)));
+        if (std::find(laws.begin(), laws.end(), predicted->laws) == laws.end()) {
+          laws.push_back(predicted->laws);
+        }
       }
     }
+    if (!chosen.empty()) panel.plot.notes.push_back(lines_note(laws));
     section.panels.push_back(std::move(panel));
   }
   return section;

@@ -42,6 +42,18 @@ std::string law_title(const std::string& law) {
   return it == kTitles.end() ? law + " fit" : it->second;
 }
 
+// The law's name in plain text, for notes (which gnuplot does not read as enhanced text).
+std::string law_name(const std::string& law) {
+  static const std::map<std::string, std::string> kNames = {
+      {"mk", "MK"},
+      {"jfp", "JFP"},
+      {"phi_power", "φ = φmax − aI^α"},
+      {"n1_linear", "N1/P = AI + B"},
+      {"n2_quadratic", "N2/P = FI² + GI + H"}};
+  const auto it = kNames.find(law);
+  return it == kNames.end() ? law : it->second;
+}
+
 void add_fits(const ReportData& data, RheologyQuantity quantity, bool high_angles, Plot& plot) {
   // Fig. 4 marks its runs in black and red, so its laws take blue and orange; Fig. 19 colours its
   // runs by angle, so its laws are black and grey.
@@ -54,6 +66,10 @@ void add_fits(const ReportData& data, RheologyQuantity quantity, bool high_angle
     plot.series.push_back(
         Series{"95 % band", SeriesStyle::kBand, colour, 7, {c.x, c.lower, c.upper}});
     plot.series.push_back(figure::line(law_title(fit.law), c.x, c.y, colour, k > 0));
+    if (!plot.series.back().has_finite_point()) {
+      plot.notes.push_back(law_name(fit.law) +
+                           " law not drawn: its parameters are not identifiable from these runs");
+    }
     ++k;
   }
 }

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <sstream>
 
 namespace chuteflow::pipeline::report {
@@ -23,6 +24,8 @@ std::string colour_of(int index) {
   const auto n = static_cast<int>(kPalette.size());
   return kPalette[static_cast<std::size_t>(((index % n) + n) % n)];
 }
+
+constexpr double kMissingValue = std::numeric_limits<double>::quiet_NaN();
 
 std::size_t row_count(const Series& s) {
   std::size_t rows = s.columns.empty() ? 0 : s.columns.front().size();
@@ -129,8 +132,12 @@ std::string gnuplot_data(const Plot& plot) {
   for (const auto& s : plot.series) {
     if (!s.has_finite_point()) continue;
     for (std::size_t r = 0; r < row_count(s); ++r) {
+      // A row without its value is written as NaN whole: gnuplot's autoscale would still take
+      // its x (a profile's empty bins above the surface would stretch the y axis to the top of
+      // the measured box).
+      const bool missing = !std::isfinite(s.columns[0][r]) || !std::isfinite(s.columns[1][r]);
       for (std::size_t c = 0; c < s.columns.size(); ++c) {
-        const double v = s.columns[c][r];
+        const double v = missing ? kMissingValue : s.columns[c][r];
         out << (c ? " " : "");
         if (std::isfinite(v))
           out << v;
@@ -169,7 +176,7 @@ std::string gnuplot_script(const Plot& plot, const std::filesystem::path& data_f
     out << "set bmargin " << 4 + plot.notes.size() << '\n';
     for (std::size_t k = 0; k < plot.notes.size(); ++k) {
       out << "set label " << k + 1 << ' ' << gnuplot_quote(plot.notes[k]) << " at screen 0.01,"
-          << 0.015 + 0.034 * static_cast<double>(plot.notes.size() - 1 - k)
+          << 0.015 + 0.038 * static_cast<double>(plot.notes.size() - 1 - k)
           << " left noenhanced textcolor rgb '#8b0000'\n";
     }
   }

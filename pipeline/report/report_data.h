@@ -111,6 +111,7 @@ struct Profile {
   std::vector<double> shear_stress;  // tau_yx [m g / d^2]
   std::vector<double> n1;            // sigma_xx - sigma_yy [m g / d^2]
   std::vector<double> n2;            // sigma_yy - sigma_zz [m g / d^2]
+  std::string laws;                  // a predicted profile's laws ("all/mk", "patro2024")
 };
 
 /// A steady bulk flow predicted from fitted laws at one inclination.

@@ -41,6 +41,7 @@ std::filesystem::path accuracy_points_path(const nlohmann::json& config) {
 nlohmann::json canonical_report_config(const nlohmann::json& config) {
   const std::filesystem::path path = accuracy_points_path(config);
   nlohmann::json canonical = config;
+  canonical["report_format"] = report::kReportFormat;
   canonical["accuracy_points_sha256"] = nullptr;
   if (!std::filesystem::exists(path)) return canonical;
   std::ifstream in(path, std::ios::binary);
@@ -59,38 +60,48 @@ StageReport run_report(const StageRequest& request, StageContext& context,
   const Resolution& resolution = resolver.resolve(request);
   StageReport report;
   report.key_hash = resolution.key_hash;
-  const std::string output = request.config.value("output", "report");
-  if (resolution.state == ResolutionState::kUpToDate) {
-    report.execution = resolution.existing->execution.id;
-    report.up_to_date = true;
-    context.log << request.title() << ": up to date (" << output << "/index.html)\n";
-    return report;
-  }
   if (resolution.state == ResolutionState::kWaiting) {
     throw InputError(request.title() + ": cannot run yet: " + resolution.reason);
   }
+  const std::string output = request.config.value("output", "report");
+  const std::filesystem::path page = std::filesystem::path(output) / "index.html";
   std::set<std::int64_t> ids;
   collect(request, resolver, ids);
   report::ReportFilter filter;
   filter.title = "chuteflow: " + request.config.value("workflow", request.label);
   for (std::int64_t id : ids) filter.executions.push_back(db::ExecutionId{id});
-  // The accuracy study is no stage: its points are read from the study's results file (relative
-  // to the folder the runner was started in, the repository root for the quickstart).
-  // The file whose hash is in the key (canonical_report_config).
+  // The accuracy study is no stage: its points are read from the file whose hash is in the key
+  // (canonical_report_config), relative to the folder the runner was started in.
   filter.accuracy_points = accuracy_points_path(request.config);
+  const auto draw = [&] {
+    return report::write_report(report::load_report_data(results, filter), output,
+                                report::ReportOptions{});
+  };
+
+  if (resolution.state == ResolutionState::kUpToDate) {
+    report.execution = resolution.existing->execution.id;
+    report.up_to_date = true;
+    if (std::filesystem::exists(page)) {
+      context.log << request.title() << ": up to date (" << page.string() << ")\n";
+      return report;
+    }
+    // The catalog holds this report; its folder was removed or is another: draw it again.
+    const report::ReportSummary summary = draw();
+    context.log << request.title() << ": up to date; " << page.string() << " was missing, redrawn ("
+                << summary.figures.size() << " figures)\n";
+    return report;
+  }
 
   db::Catalog& catalog = context.catalogs.primary();
   report.execution = catalog.begin_execution(resolution.key);
   try {
-    const report::ReportData data = report::load_report_data(results, filter);
-    const report::ReportSummary summary =
-        report::write_report(data, output, report::ReportOptions{});
-    std::ifstream page(summary.html, std::ios::binary);
+    const report::ReportSummary summary = draw();
+    std::ifstream in(summary.html, std::ios::binary);
     std::stringstream bytes;
-    bytes << page.rdbuf();
-    const std::string html = bytes.str();
+    bytes << in.rdbuf();
     db::StageOutputs outputs;
-    outputs.artifacts.push_back({"report_index", store_text_artifact(catalog, "report", html)});
+    outputs.artifacts.push_back(
+        {"report_index", store_text_artifact(catalog, "report", bytes.str())});
     catalog.commit_stage(report.execution, outputs);
     context.log << request.title() << ": wrote " << summary.html.string() << " ("
                 << summary.figures.size() << " figures)\n";

@@ -33,6 +33,18 @@ class CatalogLoaderTest : public ::testing::Test {
     return id;
   }
 
+  /// A done flow at theta with this series and a profile_frames artifact; returns the artifact's
+  /// hash, the input by which a sample is found to have read it.
+  std::string flow_run(db::Catalog& catalog, double theta, db::TimeSeries series) {
+    const std::string frames = "frames at " + std::to_string(theta);
+    const auto ref = catalog.store_artifact("profile_frames", std::as_bytes(std::span(frames)));
+    db::StageOutputs flow;
+    flow.artifacts.push_back({"profile_frames", ref});
+    flow.time_series.push_back(std::move(series));
+    run(catalog, "flow", {{"theta_deg", theta}}, {}, flow);
+    return ref.hash;
+  }
+
   std::filesystem::path dir_;
 };
 
@@ -191,14 +203,8 @@ TEST_F(CatalogLoaderTest, ReadsRunsSeriesBulkProfilesSpectraFitsAndPredictions) 
 // with the reason, and it gives no bulk or rheology row.
 TEST_F(CatalogLoaderTest, ANonSteadyRunComesWithoutAWindowAndSaysWhy) {
   auto catalog = db::Catalog::open(dir_ / "accelerating.db");
-  const std::string frames = "frames";
-  const auto frames_ref =
-      catalog.store_artifact("profile_frames", std::as_bytes(std::span(frames)));
-  db::StageOutputs flow;
-  flow.artifacts.push_back({"profile_frames", frames_ref});
-  flow.time_series.push_back(
-      {"flow", {{"t", {0.0, 1.0}}, {"ke", {1.0, 2.0}}, {"y_com", {5.0, 5.1}}}});
-  run(catalog, "flow", {{"theta_deg", 40.0}}, {}, flow);
+  const std::string frames = flow_run(
+      catalog, 40.0, {"flow", {{"t", {0.0, 1.0}}, {"ke", {1.0, 2.0}}, {"y_com", {5.0, 5.1}}}});
   db::StageOutputs sample;
   sample.status = db::Status::kAccelerating;
   db::BulkResult bulk;
@@ -213,7 +219,7 @@ TEST_F(CatalogLoaderTest, ANonSteadyRunComesWithoutAWindowAndSaysWhy) {
   sample.artifacts.push_back(
       {"sample_result",
        catalog.store_artifact("sample_result", std::as_bytes(std::span(analysis)))});
-  run(catalog, "sample", {{"window", 100}}, {frames_ref.hash}, sample);
+  run(catalog, "sample", {{"window", 100}}, {frames}, sample);
 
   const ReportData data = load_report_data(catalog);
   ASSERT_EQ(data.series.size(), 1u);
@@ -223,6 +229,47 @@ TEST_F(CatalogLoaderTest, ANonSteadyRunComesWithoutAWindowAndSaysWhy) {
   EXPECT_EQ(data.series[0].no_window_reason, "not steady: accelerating");
   EXPECT_TRUE(data.bulk.empty());
   EXPECT_TRUE(data.rheology.empty());
+}
+
+// The predict stage records bulk values only: the profile figures' lines are computed from the
+// laws at each DEM run's angle, settled height and slip velocity.
+TEST_F(CatalogLoaderTest, PredictsTheProfileOfEachDemRunFromTheLaws) {
+  auto catalog = db::Catalog::open(dir_ / "profiles.db");
+  const std::string frames = flow_run(catalog, 30.0, {"flow", {{"t", {0.0}}}});
+  db::StageOutputs sample;
+  db::BulkResult bulk;
+  bulk.theta_deg = {30.0, 0.0};
+  bulk.layer_height = {20.0, 0.0};
+  bulk.inertial_number = bulk.phi = bulk.mu = bulk.n1_over_p = bulk.n2_over_p = {0.4, 0.01};
+  sample.bulk = bulk;
+  sample.scalars = {{"slip_velocity", {0.2, 0.01}}};
+  // tau_yx < 0 in the DEM frame.
+  sample.profiles.push_back({"steady", {1.0, 2.0}, {{"tau_yx", {-8.0, -7.5}, {0.1, 0.1}}}});
+  run(catalog, "sample", {{"window", 100}}, {frames}, sample);
+  db::StageOutputs predict;
+  db::Prediction row;
+  row.theta_deg = 30.0;
+  row.inputs = {{"laws", "patro2024"}, {"settled_height", 20.0}};
+  row.outcome = "steady";
+  predict.predictions.push_back(row);
+  run(catalog, "predict", {{"laws", "patro2024"}, {"theta_deg", 30.0}}, {}, predict);
+
+  const ReportData data = load_report_data(catalog);
+  ASSERT_EQ(data.profiles.size(), 1u);
+  ASSERT_EQ(data.predicted_profiles.size(), 1u);
+  const Profile& line = data.predicted_profiles[0];
+  EXPECT_EQ(line.label.run_id, data.profiles[0].label.run_id);
+  EXPECT_EQ(line.laws, "patro2024");
+  const auto expected = fit::predict_bulk(fit::patro2024(), fit::Scene{30.0, 20.0, 0.2});
+  ASSERT_TRUE(expected.state.has_value());
+  ASSERT_EQ(line.y.size(), 101u);
+  EXPECT_EQ(line.y.front(), 0.0);
+  EXPECT_DOUBLE_EQ(line.y.back(), expected.state->height) << "up to the predicted surface";
+  const std::vector<double> top = {expected.state->height};
+  const auto profile = fit::predict_profiles(expected, top);
+  EXPECT_DOUBLE_EQ(line.velocity_x.back(), profile.field(fit::ProfileField::kVelocity).front());
+  EXPECT_NEAR(line.velocity_x.front(), 0.2, 1e-12) << "the measured slip at the base";
+  EXPECT_LT(line.shear_stress.front(), 0.0) << "drawn with the DEM's sign of tau_yx";
 }
 
 TEST_F(CatalogLoaderTest, ReadsTheAccuracyStudysPoints) {

@@ -13,7 +13,9 @@ using ::testing::Not;
 
 const double kNaN = std::nan("");
 
-TEST(PlotTest, QuotesStringsForGnuplot) { EXPECT_EQ(gnuplot_quote("it's"), "'it''s'"); }
+TEST(PlotTest, QuotesStringsForGnuplot) {
+  EXPECT_EQ(gnuplot_quote("it's"), "'it''s'");
+}
 
 TEST(PlotTest, APlotWithoutFinitePointsIsAPlaceholder) {
   Plot plot;
@@ -33,8 +35,9 @@ TEST(PlotTest, SkipsEmptySeriesAndDrawsBandsFirst) {
   plot.series.push_back({"empty", SeriesStyle::kLines, 1, 7, {{}, {}}});
   plot.series.push_back({"band", SeriesStyle::kBand, 2, 7, {{1.0, 2.0}, {0.5, 0.6}, {0.7, 0.8}}});
   ASSERT_TRUE(plot.has_data());
-  // Two written blocks; the missing value is written as NaN.
-  EXPECT_EQ(gnuplot_data(plot), "1 3\n2 NaN\n\n\n1 0.5 0.7\n2 0.6 0.8\n\n\n");
+  // Two written blocks; a row whose value is missing is NaN whole, so that its x does not widen
+  // the autoscaled range.
+  EXPECT_EQ(gnuplot_data(plot), "1 3\nNaN NaN\n\n\n1 0.5 0.7\n2 0.6 0.8\n\n\n");
   const auto script = gnuplot_script(plot, "p.dat", "p.png", PlotStyle{});
   EXPECT_THAT(script, Not(HasSubstr("empty")));
   const auto band = script.find("index 1 using 1:2:3 with filledcurves");

@@ -4,6 +4,7 @@
 // is up to date on a second call, refuses --out beside --request and names a missing catalog.
 #include "pipeline/stages/report_stage.h"
 #include "pipeline/errors.h"
+#include "pipeline/report/report.h"
 #include "pipeline/stages/stage_configs.h"
 
 #include "db/catalog.h"
@@ -100,6 +101,8 @@ TEST_F(ReportStageTest, TheAccuracyPointsFileIsPartOfTheKey) {
   // Without the file the report has no speed-accuracy chart: another report.
   std::filesystem::remove(points);
   EXPECT_EQ(resolve(catalog, request).state, ResolutionState::kToRun);
+  // The page's format is part of the key too: a report drawn by older code is redrawn.
+  EXPECT_EQ(canonical_report_config(request.config).at("report_format"), report::kReportFormat);
 }
 
 TEST_F(ReportStageTest, ABadAccuracyPointsSettingNamesTheField) {
@@ -165,6 +168,14 @@ TEST_F(ReportCommandTest, WritesThePageAndItsFiguresIntoOut) {
   const Outcome again = chuteflow_report("w.json --catalog catalog.db --out chosen");
   ASSERT_EQ(again.exit_code, 0) << again.output;
   EXPECT_THAT(again.output, HasSubstr("up to date (chosen/index.html)"));
+
+  // The catalog holds the report but the folder is gone: it is drawn again, not skipped.
+  std::filesystem::remove_all(dir_ / "chosen");
+  const Outcome redrawn = chuteflow_report("w.json --catalog catalog.db --out chosen");
+  ASSERT_EQ(redrawn.exit_code, 0) << redrawn.output;
+  EXPECT_THAT(redrawn.output, HasSubstr("chosen/index.html was missing, redrawn"));
+  EXPECT_THAT(redrawn.output, HasSubstr("(" + std::to_string(images) + " figures)"));
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "chosen" / "index.html"));
 }
 
 TEST_F(ReportCommandTest, TheStudysDefaultPointsFileMakesTheReportStale) {

@@ -105,7 +105,9 @@ ReportData synthetic_report_data() {
       const double frequency = 0.17 - 0.003 * (theta - 22.0) * (theta > 29 ? 1.0 : 0.3);
       data.runs.push_back({l, "flow", theta > 41 ? "failed" : "done", 800.0 + 40.0 * theta, 1.9e6});
 
-      FlowSeries s{l, {}, {}, {}, {}, 60.0 + 4.0 * (theta - 22.0)};
+      FlowSeries s;
+      s.label = l;
+      s.steady_from = 60.0 + 4.0 * (theta - 22.0);
       for (double t = 0.0; t <= s.steady_from + 250.0; t += 0.5) {
         const double wave = std::sin(2.0 * std::numbers::pi * frequency * t);
         s.time.push_back(t);
@@ -134,7 +136,8 @@ ReportData synthetic_report_data() {
                                  n2_law(local_i, laws[3].values) + 0.01 * noise(random)});
       }
 
-      Profile dem{l, {}, {}, {}, {}, {}, {}, {}, {}};
+      Profile dem;
+      dem.label = l;
       Profile predicted = dem;
       for (double y = 1.0; y < h; y += 1.0) {
         const double depth = h - y;
