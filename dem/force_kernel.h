@@ -1,16 +1,21 @@
 // The force kernels of one step (internal to the engine; see dem/simulation.h for the scheme).
 //
-// pair_rows evaluates the contacts of a range of rows of the half list (particle i against
-// partners j > i) into per-pair slots and each row's own sums: a first pass over the entries
-// drops the pairs that do not touch (clearing the history of those that just parted) and
-// gathers the touching ones into a ContactBatch; the contact law then runs over the batch as
-// one branch-free loop in SIMD lanes (evaluate_batch), and a last pass scatters the results into
-// the slots and the row sums in list order. pair_row_rolling does the same row by row with
-// rolling resistance. gather_particle adds, for one particle, its own sums, minus the slots
-// where it is the partner (in the fixed order of the incoming list), its base contacts and
-// gravity, then applies the closing half kick. Each slot and each particle is written by one
-// thread only, and every sum runs in an order fixed by the list, so the results do not depend
-// on the thread count or on how the rows are split among threads.
+// Each thread owns a contiguous block of rows [first, last) of the half list (particle i against
+// partners j > i). pair_rows runs over its list entries from the last to the first: a first pass over a
+// row's entries drops the pairs that do not touch (clearing the history of those that just
+// parted) and gathers the touching ones into a ContactBatch; the contact law then runs over the
+// batch as one branch-free loop in SIMD lanes (evaluate_batch); a last pass, in the same order, adds
+// each force to the sums of both particles (Newton's third law) when the partner is in the
+// block, and stores it in the pair's record in any case. A partner in a later block ("cross"
+// pair) is left to its own thread's gather, which adds those records after the pass.
+// pair_row_rolling does the same row by row with rolling resistance. gather_particle takes a
+// particle's sums, adds its cross pairs (rows before its block, in descending order), its base
+// contacts and gravity, then applies the closing half kick.
+//
+// Why the results do not depend on the thread count: every particle's sum runs over its pairs
+// in descending list position (its own row first, then the rows before it, nearest first). A
+// thread's entries come in that order, and the cross pairs of earlier blocks come after them,
+// again in descending position: the same sequence of additions for any split into blocks.
 #pragma once
 
 #include <Eigen/Core>
@@ -26,25 +31,48 @@
 
 namespace chuteflow::dem::kernels {
 
-/// What a pair leaves for its partner's gather, stored at the pair's position in the partner's
-/// incoming list: the force on i and n x force (the lever arm of
-/// each side is -r n, so the torques are -r_i (n x F) on i and -r_j (n x F) on j).
-struct SlotForce {
+/// A touching pair's result, at the pair's position in the list: the force on i (the partner
+/// gets minus it) and n x force (the lever arm of each side is -r n, so the torques are
+/// -r_i (n x F) on i and -r_j (n x F) on j). Valid while the pair touches.
+struct PairForce {
   Eigen::Vector3d force = Eigen::Vector3d::Zero();
   Eigen::Vector3d lever = Eigen::Vector3d::Zero();
 };
 
-/// Each particle's sums over its own row of the half list.
-struct PerParticleSums {
-  std::vector<Eigen::Vector3d> force;
-  std::vector<Eigen::Vector3d> lever;
+// The particle data the kernels read for a partner, packed so that a partner costs one cache
+// line per pass: what the touch test needs, then what the law needs for a touching pair.
+struct alignas(32) SphereRecord {
+  Eigen::Vector3d position;
+  double radius;
+};
+struct alignas(64) MotionRecord {
+  Eigen::Vector3d velocity;
+  double mass;
+  Eigen::Vector3d spin;
+  double inverse_inertia;
+};
+
+/// A particle's contact force and sum of n x F over a step, on one cache line.
+struct alignas(64) ContactSum {
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  Eigen::Vector3d lever = Eigen::Vector3d::Zero();
+};
+
+/// Each particle's contact sums over a step, filled by the pair pass and emptied by the gather.
+struct ContactSums {
+  std::vector<ContactSum> sum;
   std::vector<Eigen::Vector3d> rolling;  // only with rolling friction
 
-  void resize(std::size_t n, bool with_rolling) {
-    force.resize(n);
-    lever.resize(n);
-    rolling.resize(with_rolling ? n : 0);
+  void reset(std::size_t n, bool with_rolling) {
+    sum.assign(n, ContactSum{});
+    rolling.assign(with_rolling ? n : 0, Eigen::Vector3d::Zero());
   }
+};
+
+/// A thread's block of rows [first, last).
+struct RowBlock {
+  std::int64_t first = 0;
+  std::int64_t last = 0;
 };
 
 /// Touching pairs gathered for the contact law, one array per component so that the law runs in
@@ -64,7 +92,7 @@ struct ContactBatch {
   alignas(64) double force_x[kCapacity], force_y[kCapacity], force_z[kCapacity];
   alignas(64) double lever_x[kCapacity], lever_y[kCapacity], lever_z[kCapacity];
   alignas(64) double overlap[kCapacity];
-  // where each contact goes: its slot k, its row i; its partner j
+  // where each contact goes: its list position k, its row i; its partner j
   std::int32_t slot[kCapacity];
   std::int32_t row[kCapacity];
   std::int32_t partner[kCapacity];
@@ -93,19 +121,16 @@ struct StepTally {
 };
 
 struct PairKernel {
-  const Eigen::Vector3d* x;
-  const Eigen::Vector3d* v;
-  const Eigen::Vector3d* w;
-  const double* radius;
-  const double* mass;
+  const SphereRecord* sphere;
+  const MotionRecord* motion;
   const std::int32_t* row_start;
   const std::int32_t* partner;
   const std::uint8_t* image;
-  const std::int32_t* incoming_index;
   Eigen::Vector3d* spring;
-  SlotForce* slot;           // indexed by incoming position
-  Eigen::Vector3d* rolling;  // indexed by incoming position
+  PairForce* pair_force;
+  Eigen::Vector3d* rolling;  // per pair, rolling torque on i (kRolling only)
   std::uint8_t* touching;
+  ContactSums* sums;
   const contact::HertzMindlin* law;
   const ImageShifts* shifts;
   double dt;
@@ -113,20 +138,19 @@ struct PairKernel {
 };
 
 struct GatherKernel {
-  Eigen::Vector3d* x;
+  SphereRecord* sphere;
+  MotionRecord* motion;
   const Eigen::Vector3d* reference;  // positions the list was built at
-  Eigen::Vector3d* v;
-  Eigen::Vector3d* w;
   Eigen::Vector3d* f;
   Eigen::Vector3d* t;
-  const double* radius;
-  const double* mass;
   const double* inverse_mass;
-  const double* inverse_inertia;
-  const PerParticleSums* row_sums;
+  ContactSums* sums;
+  const std::int32_t* row_start;
   const std::int32_t* incoming_start;
-  const SlotForce* slot;           // indexed by incoming position
-  const Eigen::Vector3d* rolling;  // indexed by incoming position
+  const std::int32_t* incoming_slot;
+  const std::uint8_t* touching;
+  const PairForce* pair_force;
+  const Eigen::Vector3d* rolling;  // per pair (kRolling only)
   const std::int32_t* base_start;
   const std::int32_t* base_partner;
   const std::uint8_t* base_image;
@@ -145,28 +169,31 @@ struct GatherKernel {
 using Law = contact::HertzMindlin;
 
 /// A pair that does not touch: if it just parted, its history goes with it.
-inline void end_contact(const PairKernel& kernel, std::int32_t k, bool with_rolling) {
+inline void end_contact(const PairKernel& kernel, std::int32_t k) {
   if (!kernel.touching[k]) return;
   kernel.touching[k] = 0;
   kernel.spring[k].setZero();
-  kernel.slot[kernel.incoming_index[k]] = SlotForce{};
-  if (with_rolling) kernel.rolling[kernel.incoming_index[k]].setZero();
 }
 
-/// Writes the batch's results to the slots and adds them to their rows' sums, in list order.
-inline void scatter_batch(const PairKernel& kernel, const ContactBatch& batch,
-                          PerParticleSums& row_sums, StepTally& tally) {
+/// Adds the batch's results to the sums of its rows and, within the block, of their partners,
+/// in the order of the pass, and stores each in its pair's record.
+inline void scatter_batch(const PairKernel& kernel, const ContactBatch& batch, RowBlock block,
+                          StepTally& tally) {
+  ContactSums& sums = *kernel.sums;
   for (int c = 0; c < batch.count; ++c) {
     const std::int32_t k = batch.slot[c];
     const std::int32_t i = batch.row[c];
+    const std::int32_t j = batch.partner[c];
     const Eigen::Vector3d force(batch.force_x[c], batch.force_y[c], batch.force_z[c]);
     const Eigen::Vector3d lever(batch.lever_x[c], batch.lever_y[c], batch.lever_z[c]);
     kernel.spring[k] = Eigen::Vector3d(batch.spring_x[c], batch.spring_y[c], batch.spring_z[c]);
-    SlotForce& slot = kernel.slot[kernel.incoming_index[k]];
-    slot.force = force;
-    slot.lever = lever;
-    row_sums.force[i] += force;
-    row_sums.lever[i] += lever;
+    kernel.pair_force[k] = PairForce{force, lever};
+    sums.sum[i].force += force;
+    sums.sum[i].lever += lever;
+    if (j < block.last) {
+      sums.sum[j].force -= force;
+      sums.sum[j].lever += lever;  // (r_j n) x (-F) = -r_j (n x F): same sign as for i
+    }
     kernel.touching[k] = 1;
     tally.max_overlap = std::max(tally.max_overlap, batch.overlap[c]);
     tally.large_overlaps += batch.overlap[c] > kernel.warn_overlap ? 1 : 0;
@@ -174,65 +201,67 @@ inline void scatter_batch(const PairKernel& kernel, const ContactBatch& batch,
 }
 
 /// Evaluates and scatters the batch, then empties it.
-inline void flush_batch(const PairKernel& kernel, ContactBatch& batch, PerParticleSums& row_sums,
+inline void flush_batch(const PairKernel& kernel, ContactBatch& batch, RowBlock block,
                         StepTally& tally) {
   evaluate_batch(*kernel.law, kernel.dt, batch);
-  scatter_batch(kernel, batch, row_sums, tally);
+  scatter_batch(kernel, batch, block, tally);
   batch.count = 0;
 }
 
-/// Rows [begin, end) without rolling resistance; `batch` is scratch space. Whether a listed
-/// pair touches is close to a coin toss, so the entries are compacted without a branch: each
-/// is written at the batch's end, which advances only for a touching pair. The touching ones
-/// then get the rest of their data.
-[[gnu::flatten]] inline void pair_rows(const PairKernel& kernel, std::int64_t begin,
-                                       std::int64_t end, PerParticleSums& row_sums,
+/// The block's list entries without rolling resistance, last first; `batch` is scratch space.
+/// Whether a listed pair touches is close to a coin toss, so the entries are compacted without
+/// a branch: each is written at the batch's end, which advances only for a touching pair. The
+/// touching ones then get the rest of their data.
+[[gnu::flatten]] inline void pair_rows(const PairKernel& kernel, RowBlock block,
                                        ContactBatch& batch, StepTally& tally) {
   batch.count = 0;
-  for (std::int64_t i = begin; i < end; ++i) {
-    const Eigen::Vector3d x_i = kernel.x[i];
-    const Eigen::Vector3d v_i = kernel.v[i];
-    const Eigen::Vector3d w_i = kernel.w[i];
-    const double r_i = kernel.radius[i];
-    const double m_i = kernel.mass[i];
-    row_sums.force[i].setZero();
-    row_sums.lever[i].setZero();
-    const std::int32_t row_end = kernel.row_start[i + 1];
-    for (std::int32_t chunk = kernel.row_start[i]; chunk < row_end;
-         chunk += ContactBatch::kCapacity) {
-      const std::int32_t chunk_end = std::min(row_end, chunk + ContactBatch::kCapacity);
+  for (std::int64_t i = block.last - 1; i >= block.first; --i) {
+    const Eigen::Vector3d x_i = kernel.sphere[i].position;
+    const double r_i = kernel.sphere[i].radius;
+    const Eigen::Vector3d v_i = kernel.motion[i].velocity;
+    const Eigen::Vector3d w_i = kernel.motion[i].spin;
+    const double m_i = kernel.motion[i].mass;
+    const std::int32_t row_first = kernel.row_start[i];
+    for (std::int32_t chunk_end = kernel.row_start[i + 1]; chunk_end > row_first;
+         chunk_end -= ContactBatch::kCapacity) {
+      const std::int32_t chunk = std::max(row_first, chunk_end - ContactBatch::kCapacity);
       if (batch.count + (chunk_end - chunk) > ContactBatch::kCapacity) {
-        flush_batch(kernel, batch, row_sums, tally);
+        flush_batch(kernel, batch, block, tally);
       }
       const int first = batch.count;
       int count = first;
-      for (std::int32_t k = chunk; k < chunk_end; ++k) {
+      for (std::int32_t k = chunk_end - 1; k >= chunk; --k) {
         const std::int32_t j = kernel.partner[k];
-        const Eigen::Vector3d branch = x_i - kernel.x[j] + (*kernel.shifts)[kernel.image[k]];
-        const double distance_sq = branch.squaredNorm();
-        const double r_j = kernel.radius[j];
-        const double r_sum = r_i + r_j;
-        const bool touch = distance_sq < r_sum * r_sum;
+        const SphereRecord& sphere_j = kernel.sphere[j];
+        const Eigen::Vector3d branch =
+            x_i - sphere_j.position + (*kernel.shifts)[kernel.image[k]];
+        const double r_sum = r_i + sphere_j.radius;
+        const bool touch = branch.squaredNorm() < r_sum * r_sum;
         // A contact that just ended (rare, so predictable): its history goes with it.
-        if (!touch & (kernel.touching[k] != 0)) end_contact(kernel, k, false);
-        batch.branch_x[count] = branch.x();
-        batch.branch_y[count] = branch.y();
-        batch.branch_z[count] = branch.z();
-        batch.distance_sq[count] = distance_sq;
-        batch.radius_sum[count] = r_sum;
-        batch.radius_product[count] = r_i * r_j;
+        if (!touch & (kernel.touching[k] != 0)) end_contact(kernel, k);
         batch.slot[count] = k;
         batch.partner[count] = j;
         count += touch ? 1 : 0;
       }
+      // The touching ones again: the partner's records are in the cache by now.
       for (int c = first; c < count; ++c) {
         const std::int32_t j = batch.partner[c];
         const std::int32_t k = batch.slot[c];
-        const double r_j = kernel.radius[j];
+        const SphereRecord& sphere_j = kernel.sphere[j];
+        const Eigen::Vector3d branch =
+            x_i - sphere_j.position + (*kernel.shifts)[kernel.image[k]];
+        const double r_j = sphere_j.radius;
+        batch.branch_x[c] = branch.x();
+        batch.branch_y[c] = branch.y();
+        batch.branch_z[c] = branch.z();
+        batch.distance_sq[c] = branch.squaredNorm();
+        batch.radius_sum[c] = r_i + r_j;
+        batch.radius_product[c] = r_i * r_j;
+        const MotionRecord& motion_j = kernel.motion[j];
         batch.mass_i[c] = m_i;
-        batch.mass_j[c] = kernel.mass[j];
-        const Eigen::Vector3d dv = v_i - kernel.v[j];
-        const Eigen::Vector3d spin = r_i * w_i + r_j * kernel.w[j];
+        batch.mass_j[c] = motion_j.mass;
+        const Eigen::Vector3d dv = v_i - motion_j.velocity;
+        const Eigen::Vector3d spin = r_i * w_i + r_j * motion_j.spin;
         batch.dv_x[c] = dv.x();
         batch.dv_y[c] = dv.y();
         batch.dv_z[c] = dv.z();
@@ -248,86 +277,107 @@ inline void flush_batch(const PairKernel& kernel, ContactBatch& batch, PerPartic
       batch.count = count;
     }
   }
-  flush_batch(kernel, batch, row_sums, tally);
+  flush_batch(kernel, batch, block, tally);
 }
 
-/// Row i with rolling resistance, one contact at a time.
-[[gnu::flatten]] inline void pair_row_rolling(const PairKernel& kernel, std::int64_t i,
-                                              PerParticleSums& row_sums, StepTally& tally) {
-  const Eigen::Vector3d x_i = kernel.x[i];
-  const Eigen::Vector3d v_i = kernel.v[i];
-  const Eigen::Vector3d w_i = kernel.w[i];
-  const double r_i = kernel.radius[i];
-  const double m_i = kernel.mass[i];
-  Eigen::Vector3d force = Eigen::Vector3d::Zero();
-  Eigen::Vector3d lever = Eigen::Vector3d::Zero();
-  Eigen::Vector3d rolling = Eigen::Vector3d::Zero();
-  for (std::int32_t k = kernel.row_start[i]; k < kernel.row_start[i + 1]; ++k) {
-    const std::int32_t j = kernel.partner[k];
-    const Eigen::Vector3d branch = x_i - kernel.x[j] + (*kernel.shifts)[kernel.image[k]];
-    const double distance_sq = branch.squaredNorm();
-    const double r_j = kernel.radius[j];
-    const double r_sum = r_i + r_j;
-    if (distance_sq >= r_sum * r_sum) {
-      end_contact(kernel, k, true);
-      continue;
+/// The block's list entries with rolling resistance, last first, one contact at a time.
+[[gnu::flatten]] inline void pair_rows_rolling(const PairKernel& kernel, RowBlock block,
+                                               StepTally& tally) {
+  ContactSums& sums = *kernel.sums;
+  for (std::int64_t i = block.last - 1; i >= block.first; --i) {
+    const Eigen::Vector3d x_i = kernel.sphere[i].position;
+    const double r_i = kernel.sphere[i].radius;
+    const Eigen::Vector3d v_i = kernel.motion[i].velocity;
+    const Eigen::Vector3d w_i = kernel.motion[i].spin;
+    const double m_i = kernel.motion[i].mass;
+    for (std::int32_t k = kernel.row_start[i + 1] - 1; k >= kernel.row_start[i]; --k) {
+      const std::int32_t j = kernel.partner[k];
+      const Eigen::Vector3d branch =
+          x_i - kernel.sphere[j].position + (*kernel.shifts)[kernel.image[k]];
+      const double distance_sq = branch.squaredNorm();
+      const double r_j = kernel.sphere[j].radius;
+      const double r_sum = r_i + r_j;
+      if (distance_sq >= r_sum * r_sum) {
+        end_contact(kernel, k);
+        continue;
+      }
+      const double distance = std::sqrt(distance_sq);
+      const double overlap = r_sum - distance;
+      const Eigen::Vector3d normal = branch * (1.0 / distance);
+      const MotionRecord& motion_j = kernel.motion[j];
+      const Eigen::Vector3d relative_velocity =
+          v_i - motion_j.velocity - (r_i * w_i + r_j * motion_j.spin).cross(normal);
+      const Law::Pair pair{r_i * r_j / r_sum, m_i * motion_j.mass / (m_i + motion_j.mass)};
+      const Law::Result result = kernel.law->evaluate(
+          pair, Law::Geometry{overlap, normal},
+          Law::Motion{relative_velocity, w_i - motion_j.spin}, kernel.dt, kernel.spring[k]);
+      const Eigen::Vector3d lever = normal.cross(result.force_on_i);
+      kernel.pair_force[k] = PairForce{result.force_on_i, lever};
+      kernel.rolling[k] = result.rolling_torque_on_i;
+      sums.sum[i].force += result.force_on_i;
+      sums.sum[i].lever += lever;
+      sums.rolling[i] += result.rolling_torque_on_i;
+      if (j < block.last) {
+        sums.sum[j].force -= result.force_on_i;
+        sums.sum[j].lever += lever;
+        sums.rolling[j] -= result.rolling_torque_on_i;
+      }
+      kernel.touching[k] = 1;
+      tally.max_overlap = std::max(tally.max_overlap, overlap);
+      tally.large_overlaps += overlap > kernel.warn_overlap ? 1 : 0;
     }
-    const double distance = std::sqrt(distance_sq);
-    const double overlap = r_sum - distance;
-    const Eigen::Vector3d normal = branch * (1.0 / distance);
-    const Eigen::Vector3d relative_velocity =
-        v_i - kernel.v[j] - (r_i * w_i + r_j * kernel.w[j]).cross(normal);
-    const Law::Pair pair{r_i * r_j / r_sum, m_i * kernel.mass[j] / (m_i + kernel.mass[j])};
-    const Law::Result result = kernel.law->evaluate(
-        pair, Law::Geometry{overlap, normal}, Law::Motion{relative_velocity, w_i - kernel.w[j]},
-        kernel.dt, kernel.spring[k]);
-    const Eigen::Vector3d pair_lever = normal.cross(result.force_on_i);
-    const std::int32_t incoming = kernel.incoming_index[k];
-    kernel.slot[incoming].force = result.force_on_i;
-    kernel.slot[incoming].lever = pair_lever;
-    kernel.rolling[incoming] = result.rolling_torque_on_i;
-    force += result.force_on_i;
-    lever += pair_lever;
-    rolling += result.rolling_torque_on_i;
-    kernel.touching[k] = 1;
-    tally.max_overlap = std::max(tally.max_overlap, overlap);
-    tally.large_overlaps += overlap > kernel.warn_overlap ? 1 : 0;
   }
-  row_sums.force[i] = force;
-  row_sums.lever[i] = lever;
-  row_sums.rolling[i] = rolling;
 }
 
 /// The opening half kick and the drift of a step, v += dt/2 F/m, w += dt/2 T/I, x += dt v, and
 /// the displacement since the list was built.
 inline void kick_drift(const GatherKernel& kernel, std::int64_t i, StepTally& tally) {
   const double half_dt = 0.5 * kernel.dt;
-  kernel.v[i] += (half_dt * kernel.inverse_mass[i]) * kernel.f[i];
-  kernel.w[i] += (half_dt * kernel.inverse_inertia[i]) * kernel.t[i];
-  kernel.x[i] += kernel.dt * kernel.v[i];
+  MotionRecord& motion = kernel.motion[i];
+  Eigen::Vector3d& x = kernel.sphere[i].position;
+  motion.velocity += (half_dt * kernel.inverse_mass[i]) * kernel.f[i];
+  motion.spin += (half_dt * motion.inverse_inertia) * kernel.t[i];
+  x += kernel.dt * motion.velocity;
   tally.max_displacement_sq =
-      std::max(tally.max_displacement_sq, (kernel.x[i] - kernel.reference[i]).squaredNorm());
+      std::max(tally.max_displacement_sq, (x - kernel.reference[i]).squaredNorm());
 }
 
+/// Particle i of the block: its sums (emptied for the next step), the cross pairs from rows
+/// before the block in descending list position, its base contacts and gravity; then the
+/// closing kick.
 template <bool kRolling>
-[[gnu::flatten]] inline void gather_particle(const GatherKernel& kernel, std::int64_t i,
-                                             bool open_next_step, StepTally& tally) {
-  const double r_i = kernel.radius[i];
-  const double m_i = kernel.mass[i];
-  Eigen::Vector3d force = m_i * kernel.gravity + kernel.row_sums->force[i];
-  Eigen::Vector3d lever_sum = kernel.row_sums->lever[i];
+[[gnu::flatten]] inline void gather_particle(const GatherKernel& kernel, RowBlock block,
+                                             std::int64_t i, bool open_next_step,
+                                             StepTally& tally) {
+  ContactSums& sums = *kernel.sums;
+  Eigen::Vector3d force = sums.sum[i].force;
+  Eigen::Vector3d lever_sum = sums.sum[i].lever;
   Eigen::Vector3d rolling_sum = Eigen::Vector3d::Zero();
-  if constexpr (kRolling) rolling_sum = kernel.row_sums->rolling[i];
-  // Slots are zero while not touching, so every incoming slot is added: no branch. They are
-  // stored in incoming order, so this reads them sequentially.
-  for (std::int32_t s = kernel.incoming_start[i]; s < kernel.incoming_start[i + 1]; ++s) {
-    force -= kernel.slot[s].force;
-    lever_sum += kernel.slot[s].lever;  // (r_j n) x (-F) = -r_j (n x F): same sign as for i
-    if constexpr (kRolling) rolling_sum -= kernel.rolling[s];
+  sums.sum[i] = ContactSum{};
+  if constexpr (kRolling) {
+    rolling_sum = sums.rolling[i];
+    sums.rolling[i].setZero();
   }
-  const Eigen::Vector3d x_i = kernel.x[i];
-  const Eigen::Vector3d v_i = kernel.v[i];
-  const Eigen::Vector3d w_i = kernel.w[i];
+  // The incoming list is in ascending list position: the cross pairs, those before the block's
+  // first entry, are its first entries.
+  const std::int32_t block_first_pair = kernel.row_start[block.first];
+  const std::int32_t incoming_first = kernel.incoming_start[i];
+  const std::int32_t incoming_last = kernel.incoming_start[i + 1];
+  if (incoming_first < incoming_last && kernel.incoming_slot[incoming_first] < block_first_pair) {
+    for (std::int32_t s = incoming_last - 1; s >= incoming_first; --s) {
+      const std::int32_t k = kernel.incoming_slot[s];
+      if (k >= block_first_pair || !kernel.touching[k]) continue;
+      force -= kernel.pair_force[k].force;
+      lever_sum += kernel.pair_force[k].lever;
+      if constexpr (kRolling) rolling_sum -= kernel.rolling[k];
+    }
+  }
+  const double r_i = kernel.sphere[i].radius;
+  const Eigen::Vector3d x_i = kernel.sphere[i].position;
+  MotionRecord& motion = kernel.motion[i];
+  const double m_i = motion.mass;
+  const Eigen::Vector3d v_i = motion.velocity;
+  const Eigen::Vector3d w_i = motion.spin;
   const double base_radius = kernel.base_radius;
   for (std::int32_t k = kernel.base_start[i]; k < kernel.base_start[i + 1]; ++k) {
     const Eigen::Vector3d branch =
@@ -358,15 +408,16 @@ template <bool kRolling>
     tally.max_overlap = std::max(tally.max_overlap, overlap);
     tally.large_overlaps += overlap > kernel.warn_overlap ? 1 : 0;
   }
+  force += m_i * kernel.gravity;
   Eigen::Vector3d torque = -r_i * lever_sum;
   if constexpr (kRolling) torque += rolling_sum;
   kernel.f[i] = force;
   kernel.t[i] = torque;
   const double half_dt = 0.5 * kernel.dt;
   const Eigen::Vector3d v_new = v_i + (half_dt * kernel.inverse_mass[i]) * force;
-  const Eigen::Vector3d w_new = w_i + (half_dt * kernel.inverse_inertia[i]) * torque;
-  kernel.v[i] = v_new;
-  kernel.w[i] = w_new;
+  const Eigen::Vector3d w_new = w_i + (half_dt * motion.inverse_inertia) * torque;
+  motion.velocity = v_new;
+  motion.spin = w_new;
   const double speed_sq = v_new.squaredNorm();
   tally.non_finite = tally.non_finite || !std::isfinite(speed_sq + w_new.squaredNorm());
   tally.max_kinetic_energy = std::max(tally.max_kinetic_energy, 0.5 * m_i * speed_sq);

@@ -154,12 +154,9 @@ void build_pairs(std::span<const Eigen::Vector3d> position, std::span<const doub
   std::partial_sum(list.incoming_start.begin(), list.incoming_start.end(),
                    list.incoming_start.begin());
   list.incoming_slot.resize(list.partner.size());
-  list.incoming_index.resize(list.partner.size());
   std::vector<std::int32_t> fill(list.incoming_start.begin(), list.incoming_start.end() - 1);
   for (std::size_t k = 0; k < list.partner.size(); ++k) {
-    const std::int32_t position = fill[list.partner[k]]++;
-    list.incoming_slot[position] = static_cast<std::int32_t>(k);
-    list.incoming_index[k] = position;
+    list.incoming_slot[fill[list.partner[k]]++] = static_cast<std::int32_t>(k);
   }
 }
 

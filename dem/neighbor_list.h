@@ -50,7 +50,6 @@ struct NeighborList {
   std::vector<std::uint8_t> image;      // ImageShifts code of each slot
   std::vector<std::int32_t> incoming_start;  // N + 1
   std::vector<std::int32_t> incoming_slot;   // slots where the particle is j, ascending
-  std::vector<std::int32_t> incoming_index;  // per slot: its position in the incoming order
   std::vector<std::int32_t> base_start;      // N + 1
   std::vector<std::int32_t> base_partner;    // base sphere index
   std::vector<std::uint8_t> base_image;

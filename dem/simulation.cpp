@@ -94,11 +94,7 @@ void Simulation::build_list() {
   const Particles& p = state_.particles;
   const std::size_t n = p.size();
   inverse_mass_.resize(n);
-  inverse_inertia_.resize(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    inverse_mass_[k] = 1.0 / p.mass[k];
-    inverse_inertia_[k] = 1.0 / p.inertia(k);
-  }
+  for (std::size_t k = 0; k < n; ++k) inverse_mass_[k] = 1.0 / p.mass[k];
   const NeighborGeometry geometry{PeriodicBox{state_.scene.box_x, state_.scene.box_z},
                                   state_.scene.neighbor.skin, state_.base_position,
                                   state_.base_radius};
@@ -106,11 +102,32 @@ void Simulation::build_list() {
 }
 
 void Simulation::rebuild() {
+  unpack();
   const std::vector<Contact> contacts = export_contacts();
   reorder();
   build_list();
   import_contacts(contacts);
+  pack();
   ++state_.neighbor_rebuilds;
+}
+
+void Simulation::pack() {
+  const Particles& p = state_.particles;
+  sphere_.resize(p.size());
+  motion_.resize(p.size());
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    sphere_[k] = {p.position[k], p.radius[k]};
+    motion_[k] = {p.velocity[k], p.mass[k], p.angular_velocity[k], 1.0 / p.inertia(k)};
+  }
+}
+
+void Simulation::unpack() {
+  Particles& p = state_.particles;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    p.position[k] = sphere_[k].position;
+    p.velocity[k] = motion_[k].velocity;
+    p.angular_velocity[k] = motion_[k].spin;
+  }
 }
 
 std::vector<Contact> Simulation::export_contacts() const {
@@ -123,9 +140,9 @@ std::vector<Contact> Simulation::export_contacts() const {
       const std::int32_t id_j = p.id[list_.partner[k]];
       // Stored for the lower id; the pair is antisymmetric, so the other side is the negative.
       if (id_i < id_j) {
-        contacts.push_back({id_i, id_j, spring_[k], slot_[list_.incoming_index[k]].force});
+        contacts.push_back({id_i, id_j, spring_[k], pair_force_[k].force});
       } else {
-        contacts.push_back({id_j, id_i, -spring_[k], -slot_[list_.incoming_index[k]].force});
+        contacts.push_back({id_j, id_i, -spring_[k], -pair_force_[k].force});
       }
     }
     for (std::int32_t k = list_.base_start[i]; k < list_.base_start[i + 1]; ++k) {
@@ -142,8 +159,8 @@ void Simulation::import_contacts(const std::vector<Contact>& contacts) {
   const std::size_t pairs = list_.pair_count();
   const std::size_t base_pairs = list_.base_pair_count();
   spring_.assign(pairs, Eigen::Vector3d::Zero());
-  slot_.assign(pairs, kernels::SlotForce{});
-  row_sums_.resize(p.size(), law_.params().rolling_friction > 0.0);
+  pair_force_.assign(pairs, kernels::PairForce{});
+  sums_.reset(p.size(), law_.params().rolling_friction > 0.0);
   rolling_.assign(law_.params().rolling_friction > 0.0 ? pairs : 0, Eigen::Vector3d::Zero());
   touching_.assign(pairs, 0);
   base_spring_.assign(base_pairs, Eigen::Vector3d::Zero());
@@ -160,8 +177,7 @@ void Simulation::import_contacts(const std::vector<Contact>& contacts) {
       // The lever arm and rolling torque are recomputed at the next step before any use.
       touching_[k] = 1;
       spring_[k] = forward ? stored->spring : Eigen::Vector3d(-stored->spring);
-      slot_[list_.incoming_index[k]].force =
-          forward ? stored->force : Eigen::Vector3d(-stored->force);
+      pair_force_[k].force = forward ? stored->force : Eigen::Vector3d(-stored->force);
       const Eigen::Vector3d branch = p.position[i] - p.position[j] + shifts_[list_.image[k]];
       max_overlap_ = std::max(max_overlap_, p.radius[i] + p.radius[j] - branch.norm());
     }
@@ -208,20 +224,16 @@ void Simulation::advance(std::int64_t steps) {
 }
 
 kernels::PairKernel Simulation::pair_kernel() {
-  const Particles& p = state_.particles;
-  return {p.position.data(),
-          p.velocity.data(),
-          p.angular_velocity.data(),
-          p.radius.data(),
-          p.mass.data(),
+  return {sphere_.data(),
+          motion_.data(),
           list_.row_start.data(),
           list_.partner.data(),
           list_.image.data(),
-          list_.incoming_index.data(),
           spring_.data(),
-          slot_.data(),
+          pair_force_.data(),
           rolling_.data(),
           touching_.data(),
+          &sums_,
           &law_,
           &shifts_,
           state_.dt,
@@ -230,19 +242,18 @@ kernels::PairKernel Simulation::pair_kernel() {
 
 kernels::GatherKernel Simulation::gather_kernel() {
   Particles& p = state_.particles;
-  return {p.position.data(),
+  return {sphere_.data(),
+          motion_.data(),
           state_.list_reference_position.data(),
-          p.velocity.data(),
-          p.angular_velocity.data(),
           p.force.data(),
           p.torque.data(),
-          p.radius.data(),
-          p.mass.data(),
           inverse_mass_.data(),
-          inverse_inertia_.data(),
-          &row_sums_,
+          &sums_,
+          list_.row_start.data(),
           list_.incoming_start.data(),
-          slot_.data(),
+          list_.incoming_slot.data(),
+          touching_.data(),
+          pair_force_.data(),
           rolling_.data(),
           list_.base_start.data(),
           list_.base_partner.data(),
@@ -274,8 +285,7 @@ kernels::StepTally combine(const std::vector<TallyShare>& shares, int team) {
 
 /// Thread `thread` of `team` takes rows [first, last): about equal shares of particles plus list
 /// entries (the split changes no result, only the balance).
-std::pair<std::int64_t, std::int64_t> row_share(const std::vector<std::int32_t>& row_start,
-                                                int thread, int team) {
+kernels::RowBlock row_share(const std::vector<std::int32_t>& row_start, int thread, int team) {
   const auto n = static_cast<std::int64_t>(row_start.size()) - 1;
   const auto cost = [&](std::int64_t i) { return row_start[i] + i; };
   const auto first_at = [&](int t) -> std::int64_t {
@@ -308,6 +318,7 @@ void Simulation::run(std::int64_t steps) {
   std::int64_t done = 0;
   kernels::StepTally last;
   std::int64_t warnings = 0;
+  pack();
 #pragma omp parallel num_threads(threads_)
   {
     const int thread = omp_get_thread_num();
@@ -340,19 +351,17 @@ void Simulation::run(std::int64_t steps) {
       }
       kernels::StepTally tally;
       const kernels::PairKernel pairs = pair_kernel();
-      const auto [row_first, row_last] = row_share(list_.row_start, thread, team);
+      const kernels::RowBlock block = row_share(list_.row_start, thread, team);
       if constexpr (kRolling) {
-        for (std::int64_t i = row_first; i < row_last; ++i) {
-          kernels::pair_row_rolling(pairs, i, row_sums_, tally);
-        }
+        kernels::pair_rows_rolling(pairs, block, tally);
       } else {
-        kernels::pair_rows(pairs, row_first, row_last, row_sums_, batch, tally);
+        kernels::pair_rows(pairs, block, batch, tally);
       }
       sync->arrive_and_wait();
       const kernels::GatherKernel gather = gather_kernel();
       const bool open_next_step = s + 1 < steps;
-      for (std::int64_t i = own_first; i < own_last; ++i) {
-        kernels::gather_particle<kRolling>(gather, i, open_next_step, tally);
+      for (std::int64_t i = block.first; i < block.last; ++i) {
+        kernels::gather_particle<kRolling>(gather, block, i, open_next_step, tally);
       }
       shares[thread].tally = tally;
       sync->arrive_and_wait();
@@ -367,6 +376,7 @@ void Simulation::run(std::int64_t steps) {
     }
   }
   if (rebuild_error) std::rethrow_exception(rebuild_error);
+  unpack();
   state_.step += done;
   state_.large_overlap_warnings += warnings;
   max_overlap_ = last.max_overlap;

@@ -4,14 +4,16 @@
 // One step (forces F(t), torques T(t) known):
 //   v += dt/2 F/m,  w += dt/2 T/I,  x += dt v            (kick, drift; w needs no orientation)
 //   rebuild the list if some particle moved more than skin/2 since the last build
-//   each listed pair once, in parallel, into its own slot: force on i, n x force, rolling torque
-//   per particle, in parallel: F = m g + sum over its slots in list order (minus for the
-//   partner's side) + base contacts; T = -r_i sum n x F (lever arm -r_i n: the contact point is
-//   taken at distance r from each centre along the normal), then v += dt/2 F/m, w += dt/2 T/I.
-// The damping force sees the half-step velocities (as in LIGGGHTS). Each slot is written by one
-// thread and each particle's sum runs in a fixed order, so the trajectory is independent of the
-// thread count. A rebuild wraps positions into the box, reorders particles along a Morton curve
-// and carries the tangential springs over by particle id.
+//   each listed pair once, each thread over its block of rows: the force to both particles'
+//   sums (Newton's third law), except for partners in a later block, which their own thread
+//   adds from the pair's record after the pass ("cross" pairs);
+//   per particle: F = its sum + its cross pairs + base contacts + m g; T = -r_i sum n x F (lever
+//   arm -r_i n: the contact point is taken at distance r from each centre along the normal),
+//   then v += dt/2 F/m, w += dt/2 T/I.
+// The damping force sees the half-step velocities (as in LIGGGHTS). Every particle's sum runs
+// over its pairs in one fixed order for any split into blocks (dem/force_kernel.h), so the
+// trajectory is independent of the thread count. A rebuild wraps positions into the box,
+// reorders particles along a Morton curve and carries the tangential springs over by particle id.
 //
 // advance() runs all its steps in one parallel region: per step two barriers (after the pair
 // pass and after the gather, which also does the next step's kick and drift with the same
@@ -63,6 +65,9 @@ class Simulation {
 
  private:
   void rebuild();
+  /// Copies the particles into the kernels' packed records, and back (advance() works on those).
+  void pack();
+  void unpack();
   void build_list();
   void reorder();
   std::vector<Contact> export_contacts() const;
@@ -82,14 +87,15 @@ class Simulation {
   Eigen::Vector3d gravity_;
   double max_overlap_ = 0.0;
 
+  std::vector<kernels::SphereRecord> sphere_;
+  std::vector<kernels::MotionRecord> motion_;
   std::vector<double> inverse_mass_;
-  std::vector<double> inverse_inertia_;
   NeighborList list_;
-  std::vector<Eigen::Vector3d> spring_;   // per pair slot
-  std::vector<kernels::SlotForce> slot_;  // per pair slot; zero while not touching
-  std::vector<Eigen::Vector3d> rolling_;  // per pair slot, rolling torque on i (kRolling only)
-  std::vector<std::uint8_t> touching_;    // per pair slot
-  kernels::PerParticleSums row_sums_;
+  std::vector<Eigen::Vector3d> spring_;         // per pair
+  std::vector<kernels::PairForce> pair_force_;  // per pair, valid while touching
+  std::vector<Eigen::Vector3d> rolling_;        // per pair, rolling torque on i (kRolling only)
+  std::vector<std::uint8_t> touching_;          // per pair
+  kernels::ContactSums sums_;
   std::vector<Eigen::Vector3d> base_spring_;
   std::vector<Eigen::Vector3d> base_force_;
   std::vector<std::uint8_t> base_touching_;
