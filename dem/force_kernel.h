@@ -31,12 +31,12 @@
 
 namespace chuteflow::dem::kernels {
 
-/// A touching pair's result, at the pair's position in the list: the force on i (the partner
-/// gets minus it) and n x force (the lever arm of each side is -r n, so the torques are
-/// -r_i (n x F) on i and -r_j (n x F) on j). Valid while the pair touches.
-struct PairForce {
+/// A listed pair's contact, at its position in the list: the tangential spring (the history,
+/// zero while not touching) and the last force on i (the partner gets minus it; valid while
+/// touching). Read and written together, so they share a record.
+struct PairRecord {
+  Eigen::Vector3d spring = Eigen::Vector3d::Zero();
   Eigen::Vector3d force = Eigen::Vector3d::Zero();
-  Eigen::Vector3d lever = Eigen::Vector3d::Zero();
 };
 
 // The particle data the kernels read for a partner, packed so that a partner costs one cache
@@ -126,8 +126,8 @@ struct PairKernel {
   const std::int32_t* row_start;
   const std::int32_t* partner;
   const std::uint8_t* image;
-  Eigen::Vector3d* spring;
-  PairForce* pair_force;
+  PairRecord* pair;
+  Eigen::Vector3d* cross_lever;  // per pair, n x F, written for cross pairs only
   Eigen::Vector3d* rolling;  // per pair, rolling torque on i (kRolling only)
   std::uint8_t* touching;
   ContactSums* sums;
@@ -149,7 +149,8 @@ struct GatherKernel {
   const std::int32_t* incoming_start;
   const std::int32_t* incoming_slot;
   const std::uint8_t* touching;
-  const PairForce* pair_force;
+  const PairRecord* pair;
+  const Eigen::Vector3d* cross_lever;
   const Eigen::Vector3d* rolling;  // per pair (kRolling only)
   const std::int32_t* base_start;
   const std::int32_t* base_partner;
@@ -172,7 +173,7 @@ using Law = contact::HertzMindlin;
 inline void end_contact(const PairKernel& kernel, std::int32_t k) {
   if (!kernel.touching[k]) return;
   kernel.touching[k] = 0;
-  kernel.spring[k].setZero();
+  kernel.pair[k].spring.setZero();
 }
 
 /// Adds the batch's results to the sums of its rows and, within the block, of their partners,
@@ -186,13 +187,15 @@ inline void scatter_batch(const PairKernel& kernel, const ContactBatch& batch, R
     const std::int32_t j = batch.partner[c];
     const Eigen::Vector3d force(batch.force_x[c], batch.force_y[c], batch.force_z[c]);
     const Eigen::Vector3d lever(batch.lever_x[c], batch.lever_y[c], batch.lever_z[c]);
-    kernel.spring[k] = Eigen::Vector3d(batch.spring_x[c], batch.spring_y[c], batch.spring_z[c]);
-    kernel.pair_force[k] = PairForce{force, lever};
+    kernel.pair[k] = PairRecord{
+        Eigen::Vector3d(batch.spring_x[c], batch.spring_y[c], batch.spring_z[c]), force};
     sums.sum[i].force += force;
     sums.sum[i].lever += lever;
     if (j < block.last) {
       sums.sum[j].force -= force;
       sums.sum[j].lever += lever;  // (r_j n) x (-F) = -r_j (n x F): same sign as for i
+    } else {
+      kernel.cross_lever[k] = lever;
     }
     kernel.touching[k] = 1;
     tally.max_overlap = std::max(tally.max_overlap, batch.overlap[c]);
@@ -207,6 +210,9 @@ inline void flush_batch(const PairKernel& kernel, ContactBatch& batch, RowBlock 
   scatter_batch(kernel, batch, block, tally);
   batch.count = 0;
 }
+
+/// How far ahead of the touch test (in list entries) pair_rows prefetches the pair records.
+inline constexpr std::int32_t kPrefetchDistance = 24;
 
 /// The block's list entries without rolling resistance, last first; `batch` is scratch space.
 /// Whether a listed pair touches is close to a coin toss, so the entries are compacted without
@@ -231,6 +237,9 @@ inline void flush_batch(const PairKernel& kernel, ContactBatch& batch, RowBlock 
       const int first = batch.count;
       int count = first;
       for (std::int32_t k = chunk_end - 1; k >= chunk; --k) {
+        // The pair records are read for touching pairs only, a sparse descending stream that
+        // the hardware prefetcher misses: fetch them a few rows ahead.
+        __builtin_prefetch(kernel.pair + std::max(k - kPrefetchDistance, 0), 1);
         const std::int32_t j = kernel.partner[k];
         const SphereRecord& sphere_j = kernel.sphere[j];
         const Eigen::Vector3d branch =
@@ -268,7 +277,7 @@ inline void flush_batch(const PairKernel& kernel, ContactBatch& batch, RowBlock 
         batch.spin_x[c] = spin.x();
         batch.spin_y[c] = spin.y();
         batch.spin_z[c] = spin.z();
-        const Eigen::Vector3d& spring = kernel.spring[k];
+        const Eigen::Vector3d& spring = kernel.pair[k].spring;
         batch.spring_x[c] = spring.x();
         batch.spring_y[c] = spring.y();
         batch.spring_z[c] = spring.z();
@@ -310,9 +319,9 @@ inline void flush_batch(const PairKernel& kernel, ContactBatch& batch, RowBlock 
       const Law::Pair pair{r_i * r_j / r_sum, m_i * motion_j.mass / (m_i + motion_j.mass)};
       const Law::Result result = kernel.law->evaluate(
           pair, Law::Geometry{overlap, normal},
-          Law::Motion{relative_velocity, w_i - motion_j.spin}, kernel.dt, kernel.spring[k]);
+          Law::Motion{relative_velocity, w_i - motion_j.spin}, kernel.dt, kernel.pair[k].spring);
       const Eigen::Vector3d lever = normal.cross(result.force_on_i);
-      kernel.pair_force[k] = PairForce{result.force_on_i, lever};
+      kernel.pair[k].force = result.force_on_i;
       kernel.rolling[k] = result.rolling_torque_on_i;
       sums.sum[i].force += result.force_on_i;
       sums.sum[i].lever += lever;
@@ -321,6 +330,8 @@ inline void flush_batch(const PairKernel& kernel, ContactBatch& batch, RowBlock 
         sums.sum[j].force -= result.force_on_i;
         sums.sum[j].lever += lever;
         sums.rolling[j] -= result.rolling_torque_on_i;
+      } else {
+        kernel.cross_lever[k] = lever;
       }
       kernel.touching[k] = 1;
       tally.max_overlap = std::max(tally.max_overlap, overlap);
@@ -367,8 +378,8 @@ template <bool kRolling>
     for (std::int32_t s = incoming_last - 1; s >= incoming_first; --s) {
       const std::int32_t k = kernel.incoming_slot[s];
       if (k >= block_first_pair || !kernel.touching[k]) continue;
-      force -= kernel.pair_force[k].force;
-      lever_sum += kernel.pair_force[k].lever;
+      force -= kernel.pair[k].force;
+      lever_sum += kernel.cross_lever[k];
       if constexpr (kRolling) rolling_sum -= kernel.rolling[k];
     }
   }

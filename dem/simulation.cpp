@@ -140,9 +140,9 @@ std::vector<Contact> Simulation::export_contacts() const {
       const std::int32_t id_j = p.id[list_.partner[k]];
       // Stored for the lower id; the pair is antisymmetric, so the other side is the negative.
       if (id_i < id_j) {
-        contacts.push_back({id_i, id_j, spring_[k], pair_force_[k].force});
+        contacts.push_back({id_i, id_j, pair_[k].spring, pair_[k].force});
       } else {
-        contacts.push_back({id_j, id_i, -spring_[k], -pair_force_[k].force});
+        contacts.push_back({id_j, id_i, -pair_[k].spring, -pair_[k].force});
       }
     }
     for (std::int32_t k = list_.base_start[i]; k < list_.base_start[i + 1]; ++k) {
@@ -158,8 +158,8 @@ void Simulation::import_contacts(const std::vector<Contact>& contacts) {
   const Particles& p = state_.particles;
   const std::size_t pairs = list_.pair_count();
   const std::size_t base_pairs = list_.base_pair_count();
-  spring_.assign(pairs, Eigen::Vector3d::Zero());
-  pair_force_.assign(pairs, kernels::PairForce{});
+  pair_.assign(pairs, kernels::PairRecord{});
+  cross_lever_.assign(pairs, Eigen::Vector3d::Zero());
   sums_.reset(p.size(), law_.params().rolling_friction > 0.0);
   rolling_.assign(law_.params().rolling_friction > 0.0 ? pairs : 0, Eigen::Vector3d::Zero());
   touching_.assign(pairs, 0);
@@ -176,8 +176,8 @@ void Simulation::import_contacts(const std::vector<Contact>& contacts) {
       if (stored == nullptr) continue;
       // The lever arm and rolling torque are recomputed at the next step before any use.
       touching_[k] = 1;
-      spring_[k] = forward ? stored->spring : Eigen::Vector3d(-stored->spring);
-      pair_force_[k].force = forward ? stored->force : Eigen::Vector3d(-stored->force);
+      pair_[k] = forward ? kernels::PairRecord{stored->spring, stored->force}
+                         : kernels::PairRecord{-stored->spring, -stored->force};
       const Eigen::Vector3d branch = p.position[i] - p.position[j] + shifts_[list_.image[k]];
       max_overlap_ = std::max(max_overlap_, p.radius[i] + p.radius[j] - branch.norm());
     }
@@ -229,8 +229,8 @@ kernels::PairKernel Simulation::pair_kernel() {
           list_.row_start.data(),
           list_.partner.data(),
           list_.image.data(),
-          spring_.data(),
-          pair_force_.data(),
+          pair_.data(),
+          cross_lever_.data(),
           rolling_.data(),
           touching_.data(),
           &sums_,
@@ -253,7 +253,8 @@ kernels::GatherKernel Simulation::gather_kernel() {
           list_.incoming_start.data(),
           list_.incoming_slot.data(),
           touching_.data(),
-          pair_force_.data(),
+          pair_.data(),
+          cross_lever_.data(),
           rolling_.data(),
           list_.base_start.data(),
           list_.base_partner.data(),

@@ -91,10 +91,10 @@ class Simulation {
   std::vector<kernels::MotionRecord> motion_;
   std::vector<double> inverse_mass_;
   NeighborList list_;
-  std::vector<Eigen::Vector3d> spring_;         // per pair
-  std::vector<kernels::PairForce> pair_force_;  // per pair, valid while touching
-  std::vector<Eigen::Vector3d> rolling_;        // per pair, rolling torque on i (kRolling only)
-  std::vector<std::uint8_t> touching_;          // per pair
+  std::vector<kernels::PairRecord> pair_;     // per pair: spring, force
+  std::vector<Eigen::Vector3d> cross_lever_;  // per pair, n x F of cross pairs
+  std::vector<Eigen::Vector3d> rolling_;      // per pair, rolling torque on i (kRolling only)
+  std::vector<std::uint8_t> touching_;        // per pair
   kernels::ContactSums sums_;
   std::vector<Eigen::Vector3d> base_spring_;
   std::vector<Eigen::Vector3d> base_force_;
