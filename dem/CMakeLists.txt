@@ -28,6 +28,9 @@ target_link_libraries(chuteflow_dem
 # numbers, fewer branches in the force kernel. No -march: results stay the same on any x86-64.
 target_compile_options(chuteflow_dem PRIVATE -fno-math-errno)
 # The batched contact law is a loop of selects; GCC vectorizes it only when a comparison may not
-# trap (FP exceptions are never unmasked here). Values are unchanged: no reassociation, no FMA.
-set_source_files_properties(force_kernel.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+# trap (FP exceptions are never unmasked here). Its AVX-512 clone would have FMA, which GCC
+# contracts a * b + c into by default: -ffp-contract=off keeps every clone to the same correctly
+# rounded operations, so all give the scalar law's bits (tests/dem/batch_law_test.cpp).
+set_source_files_properties(force_kernel.cpp PROPERTIES COMPILE_OPTIONS
+                            "-fno-trapping-math;-ffp-contract=off")
 include(${CMAKE_CURRENT_SOURCE_DIR}/measure/measure.cmake OPTIONAL)

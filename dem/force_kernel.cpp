@@ -60,10 +60,11 @@ template <Rule kRule>
 }  // namespace
 
 // The loop has no branch and no dependence between iterations, so it runs in SIMD lanes: 2 with
-// SSE2, 4 with AVX2. The AVX2 clone is taken on CPUs that have it; "avx2" brings no FMA, so
-// both clones perform the same correctly rounded operations and give the same bits.
-[[gnu::target_clones("avx2", "default")]] void evaluate_batch(const contact::HertzMindlin& law,
-                                                              double dt, ContactBatch& batch) {
+// SSE2, 4 with AVX2, 8 with AVX-512. The widest clone the CPU has is taken. This file is compiled
+// without FMA contraction (dem/CMakeLists.txt), so every clone performs the same correctly
+// rounded operations and gives the same bits.
+[[gnu::target_clones("avx512f", "avx2", "default")]] void evaluate_batch(
+    const contact::HertzMindlin& law, double dt, ContactBatch& batch) {
   if (law.tangential_rule() == Rule::kSpringOnly) {
     evaluate_contacts<Rule::kSpringOnly>(law, dt, batch);
   } else {

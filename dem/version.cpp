@@ -4,8 +4,10 @@ namespace chuteflow::dem {
 
 // The suffix counts changes of the engine's trajectories within one project version.
 // dem.2: DampingModel::kLiggghts follows LIGGGHTS 3.8's tangential update and Coulomb rule.
+// dem.3: contact forces summed in another order (Newton's third law into per-particle sums):
+//        the same physics, other rounding.
 std::string_view engine_version() {
-  return CHUTEFLOW_VERSION "+dem.2";
+  return CHUTEFLOW_VERSION "+dem.3";
 }
 
 }  // namespace chuteflow::dem
