@@ -487,8 +487,11 @@ ReportData load_report_data(const db::Catalog& catalog, const ReportFilter& filt
   data.title = filter.title;
   const Runs runs(catalog, filter);
   for (const auto& e : runs.executions()) {
+    // Stages that measure no wall time of their own (sample, fit, predict) are timed by the
+    // catalog's start and end stamps.
+    const double stamped = e.ended_at ? *e.ended_at - e.started_at : kMissing;
     data.runs.push_back({runs.label(e), e.key.stage, std::string(db::to_string(e.status)),
-                         e.wall_time.value_or(kMissing),
+                         e.wall_time.value_or(stamped),
                          e.particle_steps_per_second.value_or(kMissing)});
     // A run that did not become steady still shows its approach (Fig. 3) and, in Fig. 15, why
     // it has no steady window.

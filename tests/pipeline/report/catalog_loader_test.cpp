@@ -143,6 +143,10 @@ TEST_F(CatalogLoaderTest, ReadsRunsSeriesBulkProfilesSpectraFitsAndPredictions) 
   EXPECT_EQ(data.runs[0].particle_steps_per_s, 2.0e6);
   // The flow takes the label of the sample that read it.
   EXPECT_EQ(data.runs[0].label.layer_height, 40.0);
+  // The sample measured no wall time: the catalog's start and end stamps give it.
+  EXPECT_EQ(data.runs[1].stage, "sample");
+  EXPECT_GE(data.runs[1].wall_time_s, 0.0);
+  EXPECT_LT(data.runs[1].wall_time_s, 60.0) << "a commit right after its begin";
 
   ASSERT_EQ(data.series.size(), 1u);
   EXPECT_EQ(data.series[0].kinetic_energy, (std::vector<double>{0.0, 3.0, 4.0}));
