@@ -120,7 +120,10 @@ std::string fit_tables(const ReportData& data) {
       std::string ours = "not fitted";
       if (fit != data.fits.end()) {
         for (const auto& p : fit->parameters) {
-          if (p.name == name) ours = with_error({p.value, p.std_error});
+          // A fitted parameter without a value is one the runs do not constrain.
+          if (p.name == name) {
+            ours = std::isfinite(p.value) ? with_error({p.value, p.std_error}) : "not identifiable";
+          }
         }
       }
       out << "<tr>" << cell(symbol, true) << cell(ours) << cell(paper) << "</tr>\n";

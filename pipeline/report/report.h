@@ -16,7 +16,8 @@ inline constexpr const char* kFigureFolder = "figures";
 
 /// Part of the report stage's key: raise it when a change to the figures or the page should
 /// redraw reports that are otherwise up to date (2: Fig. 15 over the stored steady windows,
-/// predicted profile lines, notes on the figures; 3: catalog-stamped wall times in the run table).
+/// predicted profile lines, notes on the figures; 3: catalog-stamped wall times in the run table,
+/// "not identifiable" in the fit tables).
 inline constexpr int kReportFormat = 3;
 
 /// One PNG the report wrote.

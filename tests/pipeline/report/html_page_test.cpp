@@ -26,5 +26,27 @@ TEST(HtmlPageTest, APanelWithoutDataSaysWhy) {
   EXPECT_NE(html.find("no data: no profiles"), std::string::npos);
 }
 
+TEST(HtmlPageTest, APanelsNotesFollowItsCaption) {
+  FigureSection section{"s", "Section", "caption", {}};
+  Panel panel{"p1", {}};
+  panel.plot.title = "Centre of mass";
+  panel.plot.notes = {"no steady window, not drawn: θ = 26° (not steady: accelerating)"};
+  section.panels.push_back(panel);
+  const auto html = html_page(ReportData{}, {section}, "figures", PlotStyle{});
+  EXPECT_NE(html.find("<br>no steady window, not drawn: θ = 26° (not steady: accelerating)"),
+            std::string::npos);
+}
+
+// A fitted law whose parameters the runs do not constrain (NaN) is "not identifiable", a law not
+// fitted at all "not fitted", beside the paper's values.
+TEST(HtmlPageTest, TheFitTableSaysWhichParametersAreNotIdentifiable) {
+  ReportData data;
+  data.fits.push_back(
+      {"n1_linear", RheologyQuantity::kN1OverP, {{"A", 0.2, 0.07}, {"B", kMissing, kMissing}}, {}});
+  const auto html = html_page(data, {}, "figures", PlotStyle{});
+  EXPECT_NE(html.find("<td>not identifiable</td><td>-0.003</td>"), std::string::npos);
+  EXPECT_NE(html.find("<td>not fitted</td><td>0.383</td>"), std::string::npos) << "MK mu_s";
+}
+
 }  // namespace
 }  // namespace chuteflow::pipeline::report
