@@ -277,6 +277,15 @@ std::string enhanced_to_html(const std::string& text) {
 
 std::string html_page(const ReportData& data, const std::vector<FigureSection>& sections,
                       const std::string& figure_folder, const PlotStyle& style) {
+  // A bulk row without I is a run that was sampled but not steady (e.g. decelerating); a law
+  // whose parameters have no values was fitted but is not identifiable.
+  const auto steady = std::count_if(data.bulk.begin(), data.bulk.end(), [](const BulkRow& b) {
+    return std::isfinite(b.inertial_number.value);
+  });
+  const auto identifiable = std::count_if(data.fits.begin(), data.fits.end(), [](const LawFit& f) {
+    return std::all_of(f.parameters.begin(), f.parameters.end(),
+                       [](const FittedParameter& p) { return std::isfinite(p.value); });
+  });
   std::ostringstream out;
   out << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
       << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>"
@@ -284,8 +293,9 @@ std::string html_page(const ReportData& data, const std::vector<FigureSection>& 
       << "<header><h1>" << html_escape(data.title)
       << "</h1>\n<p class=\"caption\">Granular chute flow "
       << "rheology after Patro &amp; Tripathi. Units: lengths d, times √(d/g), velocities √(gd), "
-      << "stresses mg/d², energies mgd. " << data.runs.size() << " stage runs, " << data.bulk.size()
-      << " steady flows, " << data.fits.size() << " fitted laws.</p></header>\n"
+      << "stresses mg/d², energies mgd. " << data.runs.size() << " stage runs, " << steady
+      << " steady flows, " << data.fits.size() << " fitted laws (" << identifiable
+      << " identifiable).</p></header>\n"
       << "<nav><ol>\n<li><a href=\"#tables\">Fitted parameters</a></li>\n";
   for (const auto& s : sections) {
     out << "<li><a href=\"#" << html_escape(s.id) << "\">" << enhanced_to_html(s.heading)

@@ -17,7 +17,7 @@ inline constexpr const char* kFigureFolder = "figures";
 /// Part of the report stage's key: raise it when a change to the figures or the page should
 /// redraw reports that are otherwise up to date (2: Fig. 15 over the stored steady windows,
 /// predicted profile lines, notes on the figures; 3: catalog-stamped wall times in the run table,
-/// "not identifiable" in the fit tables).
+/// "not identifiable" in the fit tables and the header's counts).
 inline constexpr int kReportFormat = 3;
 
 /// One PNG the report wrote.

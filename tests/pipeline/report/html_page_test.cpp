@@ -46,6 +46,7 @@ TEST(HtmlPageTest, TheFitTableSaysWhichParametersAreNotIdentifiable) {
   const auto html = html_page(data, {}, "figures", PlotStyle{});
   EXPECT_NE(html.find("<td>not identifiable</td><td>-0.003</td>"), std::string::npos);
   EXPECT_NE(html.find("<td>not fitted</td><td>0.383</td>"), std::string::npos) << "MK mu_s";
+  EXPECT_NE(html.find("1 fitted laws (0 identifiable)"), std::string::npos);
 }
 
 }  // namespace
