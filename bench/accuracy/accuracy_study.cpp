@@ -7,6 +7,7 @@
 //   --full                                         the paper's scene instead of the reduced one
 //   --duration 300                                 the reference's flow length
 //   --target 0.03 --cap 400                        the variants' stop rule (see below)
+//   --seed 2                                       a repeat on another bed: DIR/VARIANT-s2.json
 //
 // Each variant changes one setting of a reference scene. Results are steady-state comparisons:
 // the reference runs for its whole duration and is analysed by the sample stage's own rule
@@ -122,8 +123,8 @@ std::vector<Variant> study_variants(const Reference& ref, bool full) {
   }
   v.push_back(
       {"poly-0", "polydispersity", 0.0, false, [](json& s, json&) { s["polydispersity"] = 0.0; }});
-  const std::vector<double> boxes =
-      full ? std::vector<double>{10.0, 15.0, 30.0} : std::vector<double>{8.0, 10.0};
+  const std::vector<double> boxes = full ? std::vector<double>{10.0, 15.0, 30.0}
+                                         : std::vector<double>{8.0, 10.0, 15.0, 20.0, 30.0};
   for (double box : boxes) {
     v.push_back({"box-" + json(box).dump(), "box", box, false, [box, ref](json& s, json&) {
                    s["box_x"] = box;
@@ -243,10 +244,12 @@ Bed settle_bed(const dem::SceneConfig& scene, int threads) {
   return bed;
 }
 
-/// The reference's settled bed, from the cache or settled now (and cached).
-Bed reference_bed(const dem::SceneConfig& scene, const std::filesystem::path& dir, int threads) {
-  const std::filesystem::path cache = dir / "reference-bed.bin";
-  const std::filesystem::path meta = dir / "reference-bed.json";
+/// The reference's settled bed (of one realisation: `suffix`), from the cache or settled now (and
+/// cached).
+Bed reference_bed(const dem::SceneConfig& scene, const std::filesystem::path& dir,
+                  const std::string& suffix, int threads) {
+  const std::filesystem::path cache = dir / ("reference-bed" + suffix + ".bin");
+  const std::filesystem::path meta = dir / ("reference-bed" + suffix + ".json");
   if (std::filesystem::exists(cache) && std::filesystem::exists(meta)) {
     std::ifstream in(cache, std::ios::binary);
     std::vector<char> raw((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -292,24 +295,38 @@ struct StopRule {
   double cap = 400.0;
 };
 
-json run_variant(const Variant& variant, const Reference& ref, const StopRule& stop,
-                 const std::filesystem::path& dir, int threads) {
+/// A repeat of a variant on another bed: the seed of the scene and the name of its result file.
+struct Realisation {
+  unsigned seed = 0;  ///< 0: the scene's own seed (the study's first realisation)
+  std::string suffix() const { return seed == 0 ? "" : "-s" + std::to_string(seed); }
+  void apply(json& scene) const {
+    if (seed != 0) scene["seed"] = seed;
+  }
+};
+
+json run_variant(const Variant& variant, const Realisation& realisation, const Reference& ref,
+                 const StopRule& stop, const std::filesystem::path& dir, int threads) {
   json scene_j = scene_json(ref);
   json flow_j = flow_json(ref);
   variant.apply(scene_j, flow_j);
+  realisation.apply(scene_j);
   const dem::SceneConfig scene = dem::SceneConfig::from_json(scene_j);
   dem::FlowConfig flow = dem::FlowConfig::from_json(flow_j);
   flow.threads = threads;
 
-  const dem::SceneConfig reference_scene = dem::SceneConfig::from_json(scene_json(ref));
+  json reference_j = scene_json(ref);
+  realisation.apply(reference_j);
+  const dem::SceneConfig reference_scene = dem::SceneConfig::from_json(reference_j);
   Bed bed = variant.reuses_bed || variant.name == "reference"
-                ? reference_bed(reference_scene, dir, threads)
+                ? reference_bed(reference_scene, dir, realisation.suffix(), threads)
                 : settle_bed(scene, threads);
   if (variant.reuses_bed) bed.settled.state = with_numerics(bed.settled.state, scene);
 
   const std::int64_t particles = scene.particle_count;
   const double dt = bed.settled.state.dt;
-  json run = {{"variant", variant.name},
+  json run = {{"variant", variant.name + realisation.suffix()},
+              {"base_variant", variant.name},
+              {"seed", scene.seed},
               {"axis", variant.axis},
               {"value", variant.value},
               {"scene", scene.to_json()},
@@ -443,7 +460,7 @@ json scan_dt_fail(const Reference& ref, int threads) {
 /// Steep angles from the reference bed: is there a steady state?
 json scan_angle(const Reference& ref, const std::filesystem::path& dir, int threads) {
   const dem::SceneConfig scene = dem::SceneConfig::from_json(scene_json(ref));
-  const Bed bed = reference_bed(scene, dir, threads);
+  const Bed bed = reference_bed(scene, dir, "", threads);
   json rows = json::array();
   for (double theta : {32.0, 36.0, 40.0, 44.0}) {
     json flow_j = flow_json(ref);
@@ -514,11 +531,15 @@ int main(int argc, char** argv) {
   int threads = 1;
   double duration = 0.0;
   StopRule stop;
+  Realisation realisation;
   app.add_option("--duration", duration, "the reference's flow duration in sqrt(d/g)");
   app.add_option("--target", stop.target.relative_error,
                  "variants stop when steady with error(I) <= target I");
   app.add_option("--cap", stop.cap, "the variants' longest flow in sqrt(d/g)");
   app.add_option("--variant", variant_name, "run one variant of the study");
+  app.add_option("--seed", realisation.seed,
+                 "a repeat on another bed: the scene's seed (result file VARIANT-sSEED.json)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--scan", scan, "dt-fail | angle | soft")
       ->check(CLI::IsMember({"dt-fail", "angle", "soft"}));
   app.add_option("--out", out_dir, "folder of the result files");
@@ -549,8 +570,8 @@ int main(int argc, char** argv) {
       std::cerr << "unknown variant '" << variant_name << "' (see --list)\n";
       return 2;
     }
-    write_json(std::filesystem::path(out_dir) / (found->name + ".json"),
-               run_variant(*found, ref, stop, out_dir, threads));
+    write_json(std::filesystem::path(out_dir) / (found->name + realisation.suffix() + ".json"),
+               run_variant(*found, realisation, ref, stop, out_dir, threads));
   } catch (const std::exception& error) {
     std::cerr << "accuracy_study: " << error.what() << "\n";
     return 1;

@@ -52,6 +52,8 @@ void SceneDemand::validate() const {
   sample::require_config(theta_deg >= 0.0 && theta_deg < 90.0, "scene_demand.theta_deg", theta_deg,
                          "must satisfy 0 <= theta < 90");
   sample::require_config(box > 0.0, "scene_demand.box", box, "must be > 0");
+  sample::require_config(base_diameter > 0.0, "scene_demand.base_diameter", base_diameter,
+                         "must be > 0");
   sample::require_config(poisson_ratio >= 0.0 && poisson_ratio < 0.5, "scene_demand.poisson_ratio",
                          poisson_ratio, "must satisfy 0 <= nu < 0.5");
 }
@@ -104,9 +106,23 @@ Numerics choose_numerics(const AccuracyTarget& target, const SceneDemand& scene)
           : "E = " + number(out.young_modulus) +
                 " m g/d^2: the softest modulus whose bulk values matched the reference");
 
-  out.box = std::max(scene.box, kMinAccurateBox);
-  if (out.box > scene.box)
-    out.reasons.push_back("box raised to the study's smallest accurate base");
+  const bool tight = target.relative_error < kSmallBoxBiasI;
+  const double smallest = tight ? kMinBoxForTightTargets : kMinAccurateBox;
+  const double wanted = std::max(scene.box, smallest);
+  out.box = std::round(wanted / scene.base_diameter) * scene.base_diameter;
+  if (out.box < wanted) out.box += scene.base_diameter;
+  if (wanted > scene.box) {
+    out.reasons.push_back(
+        "box raised to " + number(out.box) + " d: the smallest base whose I matched the 30d " +
+        "base " +
+        (tight ? "within the target (the 6d base was " + number(100 * kSmallBoxBiasI) + " % high)"
+               : "within the target"));
+  }
+  if (out.box != wanted) {
+    out.reasons.push_back("box rounded up to " + number(out.box) +
+                          " d, a multiple of the base spheres' " + number(scene.base_diameter) +
+                          " d, so that they keep their spacing");
+  }
 
   const double area = out.box * out.box;
   const double ratio = kReferenceRelativeErrorI / target.relative_error;

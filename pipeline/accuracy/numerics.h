@@ -10,7 +10,9 @@
 //   E       the larger of the modulus keeping the base overlap below target.overlap_fraction d
 //           (overlap_check.h) and kMinAccurateYoungModulus (the softest whose bulk values
 //           stayed within error in the study); never more: dt grows as E^(-2/5).
-//   box     kMinAccurateBox (the smallest base whose bulk values matched the larger ones).
+//   box     kMinAccurateBox, or kMinBoxForTightTargets when target.relative_error is below the
+//           bias of I that the small base showed (kSmallBoxBiasI), rounded up to a multiple of
+//           the base-sphere diameter (another base spacing is another base roughness).
 //   time    onset + T_ref (e_ref / target)^2 (A_ref / A): the block error of a time average falls
 //           as 1 / sqrt(window x area), scaled from the reference run's measured error e_ref over
 //           its window T_ref on area A_ref.
@@ -35,8 +37,14 @@ inline constexpr double kStabilitySafety = 0.25;
 /// 3e5 Pa found no steady state in 400 t0 (decelerating) and 1e5 Pa hit the 0.1 d overlap stop;
 /// 3e6 Pa gave I 10 % lower (z = 2.8, one realisation: unresolved, so no softer default).
 inline constexpr double kMinAccurateYoungModulus = 1.0e6 / 12.84;  // 1e6 Pa, d = 1 mm
-/// An 8d base matched 6d within error (z <= 1.7).
+/// The base-size axis (second round, 2026-12-13, h ~ 10d, 2d base spheres; docs/accuracy.md):
+/// against the 30d base (9000 particles, I = 0.2496), the 6d base's three realisations give I
+/// 4.1 % higher (0.2598, z = 3.0), the 20d base 0.6 % lower (z = 0.5); phi, mu, N1/P and N2/P
+/// stay within z <= 1.9 on every base whose spacing is 2d. So 6d suffices for a target on I
+/// looser than its bias, and a tighter one needs 20d.
+inline constexpr double kSmallBoxBiasI = 0.041;
 inline constexpr double kMinAccurateBox = 6.0;
+inline constexpr double kMinBoxForTightTargets = 20.0;
 inline constexpr double kReferenceWindow = 143.0;  // sqrt(d/g): steady window of the 300 t0 run
 inline constexpr double kReferenceRelativeErrorI = 0.024;  // block error of I / I over it
 inline constexpr double kReferenceArea = 36.0;             // d^2
@@ -56,6 +64,9 @@ struct SceneDemand {
   double layer_height = 10.0;  ///< d
   double theta_deg = 28.0;
   double box = 10.0;  ///< base length, d (square base)
+  /// Of the bumpy base's spheres, d: dem/base.cpp spaces round(box / d_b) of them evenly, so a
+  /// box that is not a multiple of d_b changes the base (15d: 1.875d spacing, I 11 % lower).
+  double base_diameter = 2.0;
   double poisson_ratio = 0.3;
   void validate() const;
 };

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -26,9 +27,13 @@ TEST(Numerics, TighterTargetsGiveSmallerStepsLongerRunsStifferGrains) {
   EXPECT_LT(b.dt_fraction, a.dt_fraction);
   EXPECT_GT(b.duration, a.duration);
   EXPECT_GT(b.young_modulus, a.young_modulus);
-  // The run length scales as target^-2 beyond the onset: 5x tighter is 25x the window
-  // (exact by construction, so to round-off).
-  EXPECT_NEAR((b.duration - kOnsetTime) / (a.duration - kOnsetTime), 25.0, 1e-9);
+  // The window scales as target^-2 / area beyond the onset: 5x tighter is 25x the window on the
+  // same base (exact by construction, so to round-off); the tight target also takes the larger
+  // base, whose area shortens the window.
+  EXPECT_GT(b.box, a.box);
+  EXPECT_NEAR(
+      (b.duration - kOnsetTime) * b.box * b.box / ((a.duration - kOnsetTime) * a.box * a.box), 25.0,
+      1e-9);
   EXPECT_GE(a.reasons.size(), 3u);
 }
 
@@ -48,6 +53,34 @@ TEST(Numerics, OverlapRuleInvertsTheHertzEstimate) {
   const double pressure = phi * (6.0 / std::numbers::pi) * std::cos(theta) * h;
   const double e_star = e / (2.0 * (1.0 - nu * nu));
   EXPECT_NEAR(std::pow(1.5 * pressure / e_star, 2.0 / 3.0), f, 1e-12);
+}
+
+TEST(Numerics, ATargetTighterThanTheSmallBasesBiasOfIAsksForTheLargerBase) {
+  SceneDemand scene;
+  scene.box = 6.0;
+  AccuracyTarget loose;
+  loose.relative_error = 0.05;  // above the 6d base's 4.1 % bias of I: 6d will do
+  AccuracyTarget tight;
+  tight.relative_error = 0.02;
+  EXPECT_DOUBLE_EQ(choose_numerics(loose, scene).box, kMinAccurateBox);
+  const Numerics n = choose_numerics(tight, scene);
+  EXPECT_DOUBLE_EQ(n.box, kMinBoxForTightTargets);
+  EXPECT_TRUE(std::any_of(n.reasons.begin(), n.reasons.end(), [](const std::string& reason) {
+    return reason.find("box raised to 20 d") != std::string::npos;
+  }));
+}
+
+TEST(Numerics, TheBoxIsAMultipleOfTheBaseSpheresSoTheBaseKeepsItsSpacing) {
+  // A 15d box would get 8 base spheres of 2d at 1.875d (dem/base.cpp): another, smoother base,
+  // whose I came out 11 % lower in the study. 15d is rounded up to 16d, 20d stays.
+  SceneDemand scene;
+  scene.box = 15.0;
+  const Numerics n = choose_numerics(AccuracyTarget{}, scene);
+  EXPECT_DOUBLE_EQ(n.box, 16.0);
+  scene.box = 20.0;
+  EXPECT_DOUBLE_EQ(choose_numerics(AccuracyTarget{}, scene).box, 20.0);
+  scene.base_diameter = 3.0;
+  EXPECT_DOUBLE_EQ(choose_numerics(AccuracyTarget{}, scene).box, 21.0);
 }
 
 TEST(Numerics, RejectsTargetsOutOfRange) {
