@@ -27,15 +27,18 @@ namespace chuteflow::pipeline::accuracy {
 
 /// Measured in the steady-state study of 2026-12-13 (docs/accuracy.md): reduced scene, 6d x 6d,
 /// h ~ 10d, theta = 25 deg, E = 1e6 Pa, each variant compared in its own steady window with the
-/// reference's. dt = t_c/25 and t_c/12.5 kept I, phi, mu, N1/P, N2/P within z <= 1.9 (one
-/// realisation each; t_c/12.5 with a rough 2-block error bar); the stability cap below is lower.
+/// reference's. t_c/12.5 kept I, phi, mu, N1/P, N2/P within z <= 1.1 (one bed, a rough 2-block
+/// error bar); t_c/25 gave I = 0.241 on both of its steady beds (z = 3.5 against the reference's
+/// three beds, within 1.6 spreads of the eleven 6d runs: no trend in dt, so not taken as an
+/// effect of dt). The stability cap below is lower than this one and binds first.
 inline constexpr double kMaxAccurateDtFraction = 0.08;
 /// dt_fail / t_c, the smallest over E = 1e5 ... 1e8 Pa (docs/stability.md).
 /// E = 1e5 Pa failed at 0.2 t_c, 1e6 and 1e7 Pa at 0.3 t_c.
 inline constexpr double kSmallestFailingDtFraction = 0.2;
 inline constexpr double kStabilitySafety = 0.25;
 /// 3e5 Pa found no steady state in 400 t0 (decelerating) and 1e5 Pa hit the 0.1 d overlap stop;
-/// 3e6 Pa gave I 10 % lower (z = 2.8, one realisation: unresolved, so no softer default).
+/// 3e6 Pa gave I 8 % lower on its two steady beds of three (pooled z = 2.3: unresolved, so no
+/// softer default).
 inline constexpr double kMinAccurateYoungModulus = 1.0e6 / 12.84;  // 1e6 Pa, d = 1 mm
 /// The base-size axis (second round, 2026-12-13, h ~ 10d, 2d base spheres; docs/accuracy.md):
 /// against the 30d base (9000 particles, I = 0.2496), the 6d base's three realisations give I
