@@ -5,7 +5,6 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <barrier>
 #include <cmath>
 #include <exception>
 #include <optional>
@@ -14,6 +13,7 @@
 
 #include "dem/errors.h"
 #include "dem/force_kernel.h"
+#include "dem/step_barrier.h"
 #include "dem/time_step.h"
 
 namespace chuteflow::dem {
@@ -313,7 +313,7 @@ void Simulation::run(std::int64_t steps) {
   const auto n = static_cast<std::int64_t>(state_.particles.size());
   const double half_skin = 0.5 * state_.scene.neighbor.skin;
   std::vector<TallyShare> shares(static_cast<std::size_t>(threads_));
-  std::optional<std::barrier<>> sync;
+  std::optional<StepBarrier> sync;
   std::exception_ptr rebuild_error;
   // Written by thread 0 only: the steps done, the last step's tally, the large overlaps.
   std::int64_t done = 0;

@@ -17,10 +17,9 @@
 //
 // advance() runs all its steps in one parallel region: per step two barriers (after the pair
 // pass and after the gather, which also does the next step's kick and drift with the same
-// operations, so that chunking advance() changes no bit). The barriers are std::barrier's,
-// which sleep in the kernel after a short spin: a thread whose partner is descheduled on a
-// loaded host does not burn its CPU waiting (OpenMP's own barriers spin for up to
-// GOMP_SPINCOUNT iterations unless OMP_WAIT_POLICY=passive).
+// operations, so that chunking advance() changes no bit). The barriers (dem/step_barrier.h)
+// spin for about a phase's length and then sleep: a thread whose partner is descheduled on a
+// loaded host does not burn its CPU waiting.
 #pragma once
 
 #include <Eigen/Core>
