@@ -5,7 +5,10 @@
 // iterations before it sleeps on a futex, and a futex sleep and wake costs about as much as the
 // wait itself; OpenMP's barriers spin for up to GOMP_SPINCOUNT iterations, which burns a whole
 // CPU while a partner is descheduled on a loaded host. This one spins for a bounded time (about
-// the length of a phase) and then sleeps (std::atomic::wait), and only wakes sleepers that exist.
+// 10 microseconds, the usual wait of a balanced step on free cores) and then sleeps
+// (std::atomic::wait), and only wakes sleepers that exist. Measured (docs/performance.md): 500
+// grains, 2 threads, 36 us per step against 58-65 us with std::barrier; on a host whose other
+// load leaves the team one core, a 100 us spin cost 20-30 % against std::barrier, 10 us about 5 %.
 #pragma once
 
 #include <atomic>
@@ -37,8 +40,8 @@ class StepBarrier {
   }
 
  private:
-  // About 100 microseconds of PAUSE on current x86 cores (tens of cycles each).
-  static constexpr int kSpins = 4096;
+  // About 10 microseconds of PAUSE on current x86 cores (tens of cycles each).
+  static constexpr int kSpins = 512;
 
   const int team_;
   alignas(64) std::atomic<int> arrived_{0};
