@@ -377,6 +377,16 @@ std::vector<JobUpdate> SlurmExecutor::poll(double wait_seconds) {
       // Gone from squeue: ask the accounting database.
       if (run_command({"sacct", "-n", "-P", "-X", "-j", id, "-o", "State,Reason"}, output) != 0 ||
           output.empty()) {
+        if (job.cancel_requested) {
+          // A pending array task cancelled by scancel can vanish from squeue at once; without
+          // accounting nothing else will ever report it, and we know what happened to it.
+          job.state = JobState::kCancelled;
+          std::string reason = "cancelled by the runner (scancel ";
+          reason += id;
+          reason += "); SLURM no longer lists it";
+          updates.push_back({job.handle, job.state, reason});
+          continue;
+        }
         // Purged from the controller without accounting: its result is unknown, do not wait
         // forever (a rerun merges its shard if it did complete).
         if (++job.unseen < kPollsBeforeLost) continue;
@@ -414,6 +424,8 @@ void SlurmExecutor::cancel(const std::string& id) {
     if (run_command({"scancel", submitted->second}, output) != 0) {
       throw ExecutorError("scancel " + submitted->second + " failed");
     }
+    if (auto job = jobs_.find(submitted->second); job != jobs_.end())
+      job->second.cancel_requested = true;
     return;
   }
   // Not submitted yet: drop it and what waits for it (the queue is in dependency order).
@@ -454,7 +466,8 @@ std::vector<std::string> SlurmExecutor::describe_submissions() {
   std::vector<std::string> lines;
   std::map<std::string, std::string> ids;
   flush(described_, ids, [&](const Batch& batch, const std::vector<Invocation>& ready) {
-    const std::string id = "J" + std::to_string(lines.size() + 1);
+    std::string id = "J";  // appended: GCC 12 -O3 warns (-Wrestrict) on "J" + string
+    id += std::to_string(lines.size() + 1);
     std::string line =
         id + ": " + shell_quote(sbatch_command(batch, ready, script_path(batch, ready)));
     for (std::size_t m = 0; m < batch.members.size(); ++m) {

@@ -71,7 +71,8 @@ class SlurmExecutor final : public Executor {
     std::string handle;
     std::string name;
     JobState state = JobState::kPending;
-    int unseen = 0;  // polls in a row that neither squeue nor sacct knew the job
+    int unseen = 0;                 // polls in a row that neither squeue nor sacct knew the job
+    bool cancel_requested = false;  // scancel'd by cancel(): gone from squeue means cancelled
   };
   /// Submits a batch, returns its SLURM job id (of the array for an array).
   using SubmitBatch = std::function<std::string(const Batch&, const std::vector<Invocation>&)>;
