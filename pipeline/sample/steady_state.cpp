@@ -117,6 +117,8 @@ SteadyState detect_steady_state(const TimeSeries& series, const SteadyStateRule&
   const BlockAverage previous_mean = block_average_auto(previous);
   const double difference = tail_mean.mean - previous_mean.mean;
   const double difference_error = std::hypot(tail_mean.error, previous_mean.error);
+  result.rise_over_previous_window = {difference / tail_mean.mean,
+                                      difference_error / tail_mean.mean};
   const Trend block_trend =
       classify_trend(difference / tail_mean.mean, difference / difference_error, rule);
 

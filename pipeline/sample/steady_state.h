@@ -50,6 +50,9 @@ struct SteadyState {
   /// mean (per t0); for an accelerating run this is its rate of growth.
   Estimate growth_rate;
   Estimate relative_growth_rate;
+  /// (mean KE of the tail - mean KE of the window before it) / mean KE of the tail: the other
+  /// test of a trend; a run can be still rising by it while the tail's own slope is flat.
+  Estimate rise_over_previous_window;
   double tail_start_time = kNaN;
   double end_time = kNaN;
 };

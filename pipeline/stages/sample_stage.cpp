@@ -91,8 +91,16 @@ void set_status(const sample::SampleResult& result, db::StageOutputs& outputs) {
   switch (result.steady.verdict) {
     case sample::FlowVerdict::accelerating:
       outputs.status = db::Status::kAccelerating;
-      outputs.message = "kinetic energy still growing at a relative rate of " +
-                        std::to_string(result.steady.relative_growth_rate.value) + " per t0";
+      // Either test may have found the rise: say which.
+      outputs.message =
+          result.steady.relative_growth_rate.value > 0.0
+              ? "kinetic energy still growing at a relative rate of " +
+                    std::to_string(result.steady.relative_growth_rate.value) + " per t0"
+              : "kinetic energy of the last third of the run " +
+                    std::to_string(100.0 * result.steady.rise_over_previous_window.value) +
+                    " % above the third before it (its own slope " +
+                    std::to_string(result.steady.relative_growth_rate.value) +
+                    " per t0): not yet steady";
       break;
     case sample::FlowVerdict::arrested:
       outputs.status = db::Status::kArrested;

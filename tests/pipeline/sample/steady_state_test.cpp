@@ -69,6 +69,20 @@ TEST(SteadyState, GrowingKineticEnergyIsAccelerating) {
   EXPECT_TRUE(std::isnan(result.t95));
 }
 
+TEST(SteadyState, ARiseBeforeAFlatTailIsStillAcceleratingAndSaysByHowMuch) {
+  // KE steps from 2.5 to 3 at t = 198 (a late surge): the tail [200, 300] has no slope, but
+  // its mean is 1/6 above the window before it.
+  const TimeSeries s =
+      series_of([](double t) { return t < 198.0 ? 2.5 : 3.0; }, 0.02, 6);
+  const SteadyState result = detect_steady_state(s);
+  ASSERT_EQ(result.verdict, FlowVerdict::accelerating);
+  // Means of 1000 samples with sigma 0.02: standard error 6e-4 each, 3e-4 on the relative
+  // difference; 0.002 is about six of those (the 20 samples of the window before the step
+  // that are already at 3 add 0.0033 / 3 = 0.001).
+  EXPECT_NEAR(result.rise_over_previous_window.value, 1.0 / 6.0 - 0.0033, 0.002);
+  EXPECT_LT(std::abs(result.relative_growth_rate.value), 1e-3);
+}
+
 TEST(SteadyState, DecayToRestIsArrested) {
   const TimeSeries s = series_of([](double t) { return 5.0 * std::exp(-t / 10.0); }, 0.0, 4);
   EXPECT_EQ(detect_steady_state(s).verdict, FlowVerdict::arrested);
