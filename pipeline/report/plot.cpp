@@ -53,6 +53,33 @@ std::string range_of(const Axis& axis) {
   return out.str();
 }
 
+/// An autoscaled linear x axis whose data span under 2 % of their magnitude (one run, or a few
+/// at the same x) would get a dozen ticks with long labels running into each other: it gets
+/// +-5 % around its data instead (+-0.5 around 0).
+Axis widened_if_flat(Axis axis, const std::vector<Series>& series) {
+  if (axis.log_scale || axis.min || axis.max) return axis;
+  double low = std::numeric_limits<double>::infinity();
+  double high = -low;
+  for (const Series& s : series) {
+    for (std::size_t row = 0; row < row_count(s); ++row) {
+      // a row with a missing value is not drawn (written as NaN whole)
+      const bool drawn = std::all_of(s.columns.begin(), s.columns.end(),
+                                     [&](const auto& column) { return std::isfinite(column[row]); });
+      if (!drawn) continue;
+      low = std::min(low, s.columns.front()[row]);
+      high = std::max(high, s.columns.front()[row]);
+    }
+  }
+  if (!(low <= high)) return axis;
+  const double magnitude = std::max(std::abs(low), std::abs(high));
+  if (high - low >= 0.02 * magnitude && high > low) return axis;
+  const double centre = 0.5 * (low + high);
+  const double half_width = magnitude > 0.0 ? 0.05 * magnitude : 0.5;
+  axis.min = centre - half_width;
+  axis.max = centre + half_width;
+  return axis;
+}
+
 std::string plot_clause(const Series& s, const std::string& source, std::size_t index) {
   std::ostringstream out;
   out << source << " index " << index << ' ';
@@ -191,7 +218,8 @@ std::string gnuplot_script(const Plot& plot, const std::filesystem::path& data_f
       << pad(plot.y.margin) << ", " << pad(plot.y.margin) << '\n';
   if (plot.x.log_scale) out << "set logscale x\nset format x '10^{%L}'\n";
   if (plot.y.log_scale) out << "set logscale y\nset format y '10^{%L}'\n";
-  out << "set xrange " << range_of(plot.x) << "\nset yrange " << range_of(plot.y) << '\n';
+  out << "set xrange " << range_of(widened_if_flat(plot.x, plot.series)) << "\nset yrange "
+      << range_of(plot.y) << '\n';
 
   // Data-file indices count only the series written (those with a finite point); bands are drawn
   // first so that symbols and lines lie on top of them.

@@ -60,5 +60,19 @@ TEST(PlotTest, PadsOnlyTheAxesThatAskForAMargin) {
               HasSubstr("set offsets 0, 0, 0, 0\n"));
 }
 
+TEST(PlotTest, AFlatXRangeIsWidenedSoThatTickLabelsDoNotCollide) {
+  // One run at I = 0.2 (the quickstart with one steady angle): autoscaled, gnuplot would tick
+  // 0.2000, 0.2005, ... into each other. +-5 % of 0.2 instead; a row with a missing value
+  // (x = 5) is not drawn and must not count.
+  Plot plot;
+  plot.series.push_back({"DEM", SeriesStyle::kPoints, 0, 7, {{0.2, 5.0}, {0.47, kNaN}}});
+  EXPECT_THAT(gnuplot_script(plot, "p.dat", "p.png", PlotStyle{}),
+              HasSubstr("set xrange [0.19:0.21]\n"));
+  // A spread-out x keeps gnuplot's autoscale.
+  plot.series.push_back({"more", SeriesStyle::kPoints, 1, 7, {{0.4}, {0.56}}});
+  EXPECT_THAT(gnuplot_script(plot, "p.dat", "p.png", PlotStyle{}),
+              HasSubstr("set xrange [*:*]\n"));
+}
+
 }  // namespace
 }  // namespace chuteflow::pipeline::report
