@@ -2,6 +2,7 @@
 // same time (shown by a rendezvous, not by timing), a failure cancels its dependents, an unstable
 // stage (exit 4) releases them.
 #include "pipeline/local_executor.h"
+#include "tests/db/test_support.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -15,14 +16,8 @@ namespace {
 
 class LocalExecutorTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("chuteflow-executor-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
+  db::testing::ScratchDirectory scratch_{"executor"};
+  const std::filesystem::path& dir_ = scratch_.path();
 
   Invocation shell(const std::string& name, const std::string& script,
                    std::vector<std::string> after = {}) {
@@ -46,8 +41,6 @@ class LocalExecutorTest : public ::testing::Test {
     }
     return final_states;
   }
-
-  std::filesystem::path dir_;
 };
 
 TEST_F(LocalExecutorTest, DependentStartsOnlyAfterItsInputSucceeded) {

@@ -8,12 +8,12 @@
 #include "pipeline/stages/stage_configs.h"
 
 #include "db/catalog.h"
+#include "tests/db/test_support.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -39,16 +39,8 @@ void write_text(const std::filesystem::path& path, const std::string& text) {
 
 class ReportStageTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("chuteflow-report-stage-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-
-  std::filesystem::path dir_;
+  db::testing::ScratchDirectory scratch_{"report-stage"};
+  const std::filesystem::path& dir_ = scratch_.path();
 };
 
 // A report with no inputs: its key is its config (with the points file's hash) and the engine.

@@ -7,10 +7,10 @@
 #include "small_bed.h"
 
 #include "db/catalog.h"
+#include "tests/db/test_support.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -27,14 +27,8 @@ using ::testing::Not;
 
 class FlowStage : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("chuteflow-flow-stage-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
+  db::testing::ScratchDirectory scratch_{"flow-stage"};
+  const std::filesystem::path& dir_ = scratch_.path();
 
   static StageRequest settle_request() {
     nlohmann::json scene = accuracy::testing::small_scene_json();
@@ -68,7 +62,6 @@ class FlowStage : public ::testing::Test {
     return std::nan("");
   }
 
-  std::filesystem::path dir_;
   std::ostringstream log_;
 };
 
