@@ -13,48 +13,7 @@ template <Rule kRule>
                                                      ContactBatch& b) {
   const int count = b.count;
 #pragma omp simd
-  for (int c = 0; c < count; ++c) {
-    const double distance = std::sqrt(b.distance_sq[c]);
-    const double inverse_distance = 1.0 / distance;
-    const double n_x = b.branch_x[c] * inverse_distance;
-    const double n_y = b.branch_y[c] * inverse_distance;
-    const double n_z = b.branch_z[c] * inverse_distance;
-    // v_i - v_j - (R_i w_i + R_j w_j) x n: the relative velocity of the surfaces
-    const double v_x = b.dv_x[c] - (b.spin_y[c] * n_z - b.spin_z[c] * n_y);
-    const double v_y = b.dv_y[c] - (b.spin_z[c] * n_x - b.spin_x[c] * n_z);
-    const double v_z = b.dv_z[c] - (b.spin_x[c] * n_y - b.spin_y[c] * n_x);
-    const double m_i = b.mass_i[c];
-    const double m_j = b.mass_j[c];
-    const double overlap = b.radius_sum[c] - distance;
-    contact::HertzMindlin::Lane lane{overlap,
-                                     n_x,
-                                     n_y,
-                                     n_z,
-                                     v_x,
-                                     v_y,
-                                     v_z,
-                                     b.radius_product[c] / b.radius_sum[c],
-                                     m_i * m_j / (m_i + m_j),
-                                     b.spring_x[c],
-                                     b.spring_y[c],
-                                     b.spring_z[c],
-                                     0.0,
-                                     0.0,
-                                     0.0,
-                                     0.0};
-    law.evaluate_lane<kRule>(lane, dt);
-    b.spring_x[c] = lane.s_x;
-    b.spring_y[c] = lane.s_y;
-    b.spring_z[c] = lane.s_z;
-    b.force_x[c] = lane.f_x;
-    b.force_y[c] = lane.f_y;
-    b.force_z[c] = lane.f_z;
-    // n x F
-    b.lever_x[c] = n_y * lane.f_z - n_z * lane.f_y;
-    b.lever_y[c] = n_z * lane.f_x - n_x * lane.f_z;
-    b.lever_z[c] = n_x * lane.f_y - n_y * lane.f_x;
-    b.overlap[c] = overlap;
-  }
+  for (int c = 0; c < count; ++c) evaluate_contact<kRule>(law, dt, b, c);
 }
 
 }  // namespace

@@ -1,16 +1,16 @@
 // The force kernels of one step (internal to the engine; see dem/simulation.h for the scheme).
 //
 // Each thread owns a contiguous block of rows [first, last) of the half list (particle i against
-// partners j > i). pair_rows runs over its list entries from the last to the first: a first pass over a
-// row's entries drops the pairs that do not touch (clearing the history of those that just
-// parted) and gathers the touching ones into a ContactBatch; the contact law then runs over the
-// batch as one branch-free loop in SIMD lanes (evaluate_batch); a last pass, in the same order, adds
-// each force to the sums of both particles (Newton's third law) when the partner is in the
-// block, and stores it in the pair's record in any case. A partner in a later block ("cross"
-// pair) is left to its own thread's gather, which adds those records after the pass.
-// pair_row_rolling does the same row by row with rolling resistance. gather_particle takes a
-// particle's sums, adds its cross pairs (rows before its block, in descending order), its base
-// contacts and gravity, then applies the closing half kick.
+// partners j > i). pair_rows runs over its list entries from the last to the first: a first
+// pass over a row's entries drops the pairs that do not touch (clearing the history of those
+// that just parted) and gathers the touching ones into a ContactBatch; the contact law then runs
+// over the batch as one branch-free loop in SIMD lanes (evaluate_batch); a last pass, in the
+// same order, adds each force to the sums of both particles (Newton's third law) when the
+// partner is in the block, and stores it in the pair's record in any case. A partner in a later
+// block ("cross" pair) is left to its own thread's gather, which adds those records after the
+// pass. pair_rows_rolling does the same one contact at a time, with rolling resistance.
+// gather_particle takes a particle's sums, adds its cross pairs (rows before its block, in
+// descending order), its base contacts and gravity, then applies the closing half kick.
 //
 // Why the results do not depend on the thread count: every particle's sum runs over its pairs
 // in descending list position (its own row first, then the rows before it, nearest first). A
@@ -97,6 +97,54 @@ struct ContactBatch {
   std::int32_t row[kCapacity];
   std::int32_t partner[kCapacity];
 };
+
+/// Contact c of the batch through the law (no rolling resistance): what evaluate_batch does for
+/// every contact, in SIMD lanes.
+template <contact::HertzMindlin::TangentialRule kRule>
+[[gnu::always_inline]] inline void evaluate_contact(const contact::HertzMindlin& law, double dt,
+                                                    ContactBatch& b, int c) {
+  using Law = contact::HertzMindlin;
+  const double distance = std::sqrt(b.distance_sq[c]);
+  const double inverse_distance = 1.0 / distance;
+  const double n_x = b.branch_x[c] * inverse_distance;
+  const double n_y = b.branch_y[c] * inverse_distance;
+  const double n_z = b.branch_z[c] * inverse_distance;
+  // v_i - v_j - (R_i w_i + R_j w_j) x n: the relative velocity of the surfaces
+  const double v_x = b.dv_x[c] - (b.spin_y[c] * n_z - b.spin_z[c] * n_y);
+  const double v_y = b.dv_y[c] - (b.spin_z[c] * n_x - b.spin_x[c] * n_z);
+  const double v_z = b.dv_z[c] - (b.spin_x[c] * n_y - b.spin_y[c] * n_x);
+  const double m_i = b.mass_i[c];
+  const double m_j = b.mass_j[c];
+  const double overlap = b.radius_sum[c] - distance;
+  Law::Lane lane{overlap,
+                 n_x,
+                 n_y,
+                 n_z,
+                 v_x,
+                 v_y,
+                 v_z,
+                 b.radius_product[c] / b.radius_sum[c],
+                 m_i * m_j / (m_i + m_j),
+                 b.spring_x[c],
+                 b.spring_y[c],
+                 b.spring_z[c],
+                 0.0,
+                 0.0,
+                 0.0,
+                 0.0};
+  law.evaluate_lane<kRule>(lane, dt);
+  b.spring_x[c] = lane.s_x;
+  b.spring_y[c] = lane.s_y;
+  b.spring_z[c] = lane.s_z;
+  b.force_x[c] = lane.f_x;
+  b.force_y[c] = lane.f_y;
+  b.force_z[c] = lane.f_z;
+  // n x F
+  b.lever_x[c] = n_y * lane.f_z - n_z * lane.f_y;
+  b.lever_y[c] = n_z * lane.f_x - n_x * lane.f_z;
+  b.lever_z[c] = n_x * lane.f_y - n_y * lane.f_x;
+  b.overlap[c] = overlap;
+}
 
 /// Runs the contact law (no rolling resistance) over the batch's contacts. Compiled for AVX2
 /// and for baseline x86-64, picked at load time; both give the same bits (no fused multiply-add,

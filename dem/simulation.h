@@ -18,7 +18,7 @@
 // advance() runs all its steps in one parallel region: per step two barriers (after the pair
 // pass and after the gather, which also does the next step's kick and drift with the same
 // operations, so that chunking advance() changes no bit). The barriers (dem/step_barrier.h)
-// spin for about a phase's length and then sleep: a thread whose partner is descheduled on a
+// spin for about 10 microseconds and then sleep: a thread whose partner is descheduled on a
 // loaded host does not burn its CPU waiting.
 #pragma once
 

@@ -1,10 +1,12 @@
 // The batched contact law (dem/force_kernel.cpp) runs in the widest SIMD clone the CPU has
 // (AVX-512, AVX2 or SSE2). Its results must be the bits of the same operations done one contact
-// at a time, or a trajectory would depend on the machine: this test compiles the scalar
-// sequence at baseline x86-64 and compares every output bit for bit, for both tangential rules,
-// over contacts with no history yet and with springs from small to past the Coulomb limit.
+// at a time, or a trajectory would depend on the machine: this test runs the same per-contact
+// code (kernels::evaluate_contact) compiled at baseline x86-64 and compares every output bit for
+// bit, for both tangential rules, over contacts with no history yet and with springs from small
+// to past the Coulomb limit.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -54,51 +56,10 @@ kernels::ContactBatch random_batch(std::mt19937_64& rng) {
   return b;
 }
 
-/// What evaluate_batch computes for contact c, one contact at a time.
-template <HertzMindlin::TangentialRule kRule>
-void expect_scalar_bits(const HertzMindlin& law, double dt, const kernels::ContactBatch& in,
-                        const kernels::ContactBatch& out, int c) {
-  const double distance = std::sqrt(in.distance_sq[c]);
-  const double inverse_distance = 1.0 / distance;
-  const double n_x = in.branch_x[c] * inverse_distance;
-  const double n_y = in.branch_y[c] * inverse_distance;
-  const double n_z = in.branch_z[c] * inverse_distance;
-  const double m_i = in.mass_i[c], m_j = in.mass_j[c];
-  const double overlap = in.radius_sum[c] - distance;
-  HertzMindlin::Lane lane{overlap,
-                          n_x,
-                          n_y,
-                          n_z,
-                          in.dv_x[c] - (in.spin_y[c] * n_z - in.spin_z[c] * n_y),
-                          in.dv_y[c] - (in.spin_z[c] * n_x - in.spin_x[c] * n_z),
-                          in.dv_z[c] - (in.spin_x[c] * n_y - in.spin_y[c] * n_x),
-                          in.radius_product[c] / in.radius_sum[c],
-                          m_i * m_j / (m_i + m_j),
-                          in.spring_x[c],
-                          in.spring_y[c],
-                          in.spring_z[c],
-                          0.0,
-                          0.0,
-                          0.0,
-                          0.0};
-  law.evaluate_lane<kRule>(lane, dt);
-  const double expected[] = {lane.f_x,
-                             lane.f_y,
-                             lane.f_z,
-                             lane.s_x,
-                             lane.s_y,
-                             lane.s_z,
-                             n_y * lane.f_z - n_z * lane.f_y,
-                             n_z * lane.f_x - n_x * lane.f_z,
-                             n_x * lane.f_y - n_y * lane.f_x,
-                             overlap};
-  const double got[] = {out.force_x[c],  out.force_y[c],  out.force_z[c], out.spring_x[c],
-                        out.spring_y[c], out.spring_z[c], out.lever_x[c], out.lever_y[c],
-                        out.lever_z[c],  out.overlap[c]};
-  for (int q = 0; q < 10; ++q) {
-    EXPECT_TRUE(same_bits(expected[q], got[q]))
-        << "contact " << c << ", output " << q << ": " << expected[q] << " vs " << got[q];
-  }
+/// The ten outputs of contact c.
+std::array<double, 10> outputs(const kernels::ContactBatch& b, int c) {
+  return {b.force_x[c],  b.force_y[c], b.force_z[c], b.spring_x[c], b.spring_y[c],
+          b.spring_z[c], b.lever_x[c], b.lever_y[c], b.lever_z[c],  b.overlap[c]};
 }
 
 template <HertzMindlin::TangentialRule kRule>
@@ -108,9 +69,19 @@ void check(DampingModel model) {
   const double dt = 3.2e-4;
   std::mt19937_64 rng(7);
   const kernels::ContactBatch in = random_batch(rng);
-  kernels::ContactBatch out = in;
-  kernels::evaluate_batch(law, dt, out);
-  for (int c = 0; c < in.count; ++c) expect_scalar_bits<kRule>(law, dt, in, out, c);
+  kernels::ContactBatch batched = in;
+  kernels::evaluate_batch(law, dt, batched);
+  // The same per-contact code, compiled here for baseline x86-64, one contact at a time.
+  kernels::ContactBatch scalar = in;
+  for (int c = 0; c < in.count; ++c) kernels::evaluate_contact<kRule>(law, dt, scalar, c);
+  for (int c = 0; c < in.count; ++c) {
+    const std::array<double, 10> expected = outputs(scalar, c);
+    const std::array<double, 10> got = outputs(batched, c);
+    for (int q = 0; q < 10; ++q) {
+      EXPECT_TRUE(same_bits(expected[q], got[q]))
+          << "contact " << c << ", output " << q << ": " << expected[q] << " vs " << got[q];
+    }
+  }
 }
 
 TEST(BatchLaw, EveryClonesBitsAreThoseOfTheScalarLawCalibrated) {
