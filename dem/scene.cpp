@@ -27,6 +27,25 @@ void require(bool ok, std::string_view path, double value, std::string_view boun
   if (!ok) fail(path, format_value(value), bound);
 }
 
+// A row of base spheres must tile the period: squeezed to fit, the spheres overlap and make a
+// smoother base; stretched, they open holes that small grains sink into. Either changes the
+// flow (a 15d box of 2d spheres, spaced 1.875d, gave I 11 % below the 20d and 30d bases,
+// docs/accuracy.md), so a period that is not a whole number of diameters is refused, with the
+// nearest boxes and diameters that tile. Within 1 % the lattice only breathes.
+void require_whole_base_rows(std::string_view path, double period, double diameter) {
+  const double rows = period / diameter;
+  const double whole = std::max(1.0, std::round(rows));
+  if (std::abs(period / whole - diameter) <= 0.01 * diameter) return;
+  const double below = std::max(1.0, std::floor(rows));
+  const double above = std::ceil(rows);
+  fail(path, format_value(period),
+       "must be a whole number of base spheres (" + format_value(rows) + " of diameter " +
+           format_value(diameter) + "): use " + std::string(path) + " = " +
+           format_value(below * diameter) + " or " + format_value(above * diameter) +
+           ", or scene.base.diameter = " + format_value(period / above) + " or " +
+           format_value(period / below));
+}
+
 /// Reads the fields of one JSON object, remembering which keys were used, so that unknown keys
 /// can be rejected with their full path.
 class ObjectReader {
@@ -195,6 +214,10 @@ void SceneConfig::validate() const {
   if (base.layout == BaseLayout::kHexagonal) {
     require(box_z >= std::sqrt(3.0) * base.diameter, "scene.box_z", box_z,
             "must hold two hexagonal base rows (>= sqrt(3) base.diameter)");
+  }
+  require_whole_base_rows("scene.box_x", box_x, base.diameter);
+  if (base.layout == BaseLayout::kSquare) {
+    require_whole_base_rows("scene.box_z", box_z, base.diameter);
   }
 
   require(insertion.spacing >= 1.0 && insertion.spacing <= 3.0, "scene.insertion.spacing",

@@ -111,7 +111,7 @@ std::vector<Variant> study_variants(const Reference& ref, bool full) {
     v.push_back({"dt-" + json(f).dump(), "dt_fraction", f, true,
                  [f](json& s, json&) { s["time_step"]["dt_fraction"] = f; }});
   }
-  std::vector<double> moduli = {1.0e5, 3.0e5, 3.0e6};
+  std::vector<double> moduli = {1.0e5, 3.0e5, 3.0e6, 1.0e7, 1.0e8};
   if (full) moduli = {1.0e5, 1.0e6, 1.0e8};
   for (double e : moduli) {
     v.push_back({"E-" + json(e).dump(), "young_modulus_pa", e, false,
@@ -123,8 +123,8 @@ std::vector<Variant> study_variants(const Reference& ref, bool full) {
   }
   v.push_back(
       {"poly-0", "polydispersity", 0.0, false, [](json& s, json&) { s["polydispersity"] = 0.0; }});
-  const std::vector<double> boxes = full ? std::vector<double>{10.0, 15.0, 30.0}
-                                         : std::vector<double>{8.0, 10.0, 15.0, 20.0, 30.0};
+  const std::vector<double> boxes = full ? std::vector<double>{10.0, 16.0, 30.0}
+                                         : std::vector<double>{8.0, 10.0, 16.0, 20.0, 30.0};
   for (double box : boxes) {
     v.push_back({"box-" + json(box).dump(), "box", box, false, [box, ref](json& s, json&) {
                    s["box_x"] = box;

@@ -129,9 +129,10 @@ TEST_P(NeighborListTest, EqualsBruteForce) {
 
 INSTANTIATE_TEST_SUITE_P(
     PeriodicBoxes, NeighborListTest,
+    // Periods are whole numbers of the 2d base spheres (SceneConfig refuses others).
     ::testing::Values(Case{20.0, 20.0, 10.0, 0.5, 1500},   // many cells
-                      Case{7.0, 9.0, 6.0, 0.5, 300},       // few cells per axis
-                      Case{4.5, 4.5, 4.0, 0.4, 60},        // two cells: no double counting
+                      Case{8.0, 10.0, 6.0, 0.5, 300},      // few cells per axis, x != z
+                      Case{4.0, 4.0, 4.0, 0.4, 60},        // two cells: no double counting
                       Case{10.0, 6.0, 30.0, 1.0, 500}));   // dilute, tall, wide skin
 
 TEST(MortonOrder, IsAPermutationAndGroupsNeighbours) {

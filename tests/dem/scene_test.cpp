@@ -82,6 +82,36 @@ TEST(SceneConfig, ErrorsNameTheFieldPathAndBound) {
   EXPECT_THAT(scene_error(config), HasSubstr("scene.base.layout = \"triangular\""));
 }
 
+TEST(SceneConfig, APeriodThatIsNotAWholeNumberOfBaseSpheresIsRefusedWithTheNearestFits) {
+  // 15d of 2d spheres (7.5) would be squeezed to 8 overlapping spheres 1.875d apart, a
+  // smoother base (I -11 % in docs/accuracy.md); the message names the boxes and diameters
+  // that tile instead.
+  json config = paper_scene_json();
+  config["box_x"] = 15;
+  EXPECT_THAT(scene_error(config),
+              HasSubstr("scene.box_x = 15: must be a whole number of base spheres (7.5 of "
+                        "diameter 2): use scene.box_x = 14 or 16, or scene.base.diameter = "
+                        "1.875 or 2.14286"));
+  config = paper_scene_json();
+  config["box_z"] = 15;
+  EXPECT_THAT(scene_error(config), HasSubstr("scene.box_z = 15: must be a whole number"));
+  config = paper_scene_json();
+  config["box_x"] = 15;
+  config["box_z"] = 15;
+  config["base"] = {{"diameter", 1.875}};
+  EXPECT_EQ(scene_error(config), "no error");
+  // Within 1 % the lattice only breathes: 20.1d holds ten spheres 2.01d apart.
+  config = paper_scene_json();
+  config["box_x"] = 20.1;
+  EXPECT_EQ(scene_error(config), "no error");
+  config["box_x"] = 20.3;  // 1.5 % stretched
+  EXPECT_THAT(scene_error(config), HasSubstr("scene.box_x = 20.3: must be a whole number"));
+  // A hexagonal base's rows are spaced box_z / n_z by design; only its rows along x must tile.
+  config = paper_scene_json();
+  config["base"] = {{"layout", "hexagonal"}};
+  EXPECT_EQ(scene_error(config), "no error");
+}
+
 TEST(SceneConfig, RejectsUnknownMissingAndMistypedFields) {
   json config = paper_scene_json();
   config["contact"]["frition"] = 0.5;
