@@ -51,12 +51,12 @@ Plan build_plan(const Workflow& workflow) {
         case StageKind::flow:
           request.label = scene.flow_label;
           request.config = scene.flow;
-          request.inputs["settled"] = {builder.request(*previous)};
+          request.upstream() = {builder.request(*previous)};
           break;
         default:
           request.label = scene.label;
           request.config = scene.sample;
-          request.inputs["flow"] = {builder.request(*previous)};
+          request.upstream() = {builder.request(*previous)};
           break;
       }
       std::vector<std::size_t> deps;
@@ -78,7 +78,7 @@ Plan build_plan(const Workflow& workflow) {
       request.stage = StageKind::fit;
       request.label = fit.name + "/" + model;
       request.config = {{"where", fit.where}, {"model", model}, {"options", fit.options}};
-      request.inputs["runs"] = runs;
+      request.upstream() = runs;
       const std::string label = request.label;
       fit_nodes[label] = builder.add(std::move(request), samples);
     }
@@ -94,7 +94,7 @@ Plan build_plan(const Workflow& workflow) {
           {"laws", prediction.laws}, {"theta_deg", theta}, {"options", prediction.options}};
       std::vector<std::size_t> deps;
       if (auto it = fit_nodes.find(prediction.laws); it != fit_nodes.end()) {
-        request.inputs["laws"] = {builder.request(it->second)};
+        request.upstream() = {builder.request(it->second)};
         deps.push_back(it->second);
       }
       outcomes.push_back(builder.add(std::move(request), std::move(deps)));

@@ -110,26 +110,9 @@ StageRequest request_of(const CatalogStack& catalogs, const FoundExecution& foun
   request.stage = *parse_stage(found.execution.key.stage);
   request.config = found.execution.key.config;
   request.label = "execution " + std::to_string(found.execution.id.value);
-  std::string role;
-  switch (request.stage) {
-    case StageKind::flow:
-      role = "settled";
-      break;
-    case StageKind::sample:
-      role = "flow";
-      break;
-    case StageKind::fit:
-      role = "runs";
-      break;
-    case StageKind::predict:
-      role = "laws";
-      break;
-    default:
-      break;
-  }
   for (const std::string& hash : found.execution.key.input_hashes) {
     if (std::optional<FoundExecution> input = catalogs.find(hash)) {
-      request.inputs[role].push_back(request_of(catalogs, *input));
+      request.upstream().push_back(request_of(catalogs, *input));
     }
   }
   return request;
@@ -186,12 +169,12 @@ StageRequest build_request(StageKind stage, const CommonOptions& common, const S
       if (flags.duration) request.config["duration"] = *flags.duration;
       if (flags.checkpoint_interval)
         request.config["checkpoint_interval"] = *flags.checkpoint_interval;
-      request.inputs["settled"] = {
+      request.upstream() = {
           request_of(catalogs, require(catalogs, flags.settled, StageKind::settle, "--settled"))};
       break;
     }
     case StageKind::sample:
-      request.inputs["flow"] = {
+      request.upstream() = {
           request_of(catalogs, require(catalogs, flags.flow, StageKind::flow, "--flow"))};
       break;
     case StageKind::fit: {
@@ -203,7 +186,7 @@ StageRequest build_request(StageKind stage, const CommonOptions& common, const S
       filter.statuses = {db::Status::kDone};
       for (const db::Catalog* catalog : catalogs.all()) {
         for (const db::Execution& execution : catalog->executions(filter)) {
-          request.inputs["runs"].push_back(request_of(catalogs, {catalog, execution}));
+          request.upstream().push_back(request_of(catalogs, {catalog, execution}));
         }
       }
       break;
@@ -216,7 +199,7 @@ StageRequest build_request(StageKind stage, const CommonOptions& common, const S
       if (flags.settled_height) request.config["options"]["settled_height"] = *flags.settled_height;
       if (flags.laws != "patro2024") {
         const FoundExecution fitted = require(catalogs, flags.laws, StageKind::fit, "--laws");
-        request.inputs["laws"] = {request_of(catalogs, fitted)};
+        request.upstream() = {request_of(catalogs, fitted)};
         request.config["laws"] = "fit execution " + std::to_string(fitted.execution.id.value);
       }
       break;

@@ -5,6 +5,21 @@
 
 namespace chuteflow::pipeline {
 
+std::string_view input_role(StageKind stage) {
+  switch (stage) {
+    case StageKind::flow:
+      return "settled";
+    case StageKind::sample:
+      return "flow";
+    case StageKind::fit:
+      return "runs";
+    case StageKind::predict:
+      return "laws";
+    default:
+      return "";
+  }
+}
+
 nlohmann::json StageRequest::to_json() const {
   nlohmann::json inputs_json = nlohmann::json::object();
   for (const auto& [role, requests] : inputs) {
@@ -14,6 +29,19 @@ nlohmann::json StageRequest::to_json() const {
   }
   return {{"stage", stage_name(stage)}, {"label", label}, {"config", config},
           {"inputs", std::move(inputs_json)}};
+}
+
+std::vector<StageRequest>& StageRequest::upstream() {
+  return inputs[std::string(input_role(stage))];
+}
+
+const std::vector<StageRequest>& StageRequest::upstream() const {
+  const auto it = inputs.find(std::string(input_role(stage)));
+  if (it == inputs.end()) {
+    throw InputError(title() + ": the request has no '" + std::string(input_role(stage)) +
+                     "' inputs");
+  }
+  return it->second;
 }
 
 StageRequest StageRequest::from_json(const nlohmann::json& json, const std::string& where) {

@@ -15,9 +15,14 @@
 
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace chuteflow::pipeline {
+
+/// The role a stage's inputs are named by in its request: "settled" (flow), "flow" (sample),
+/// "runs" (fit), "laws" (predict); empty for settle and report, which take none by role.
+std::string_view input_role(StageKind stage);
 
 struct StageRequest {
   StageKind stage = StageKind::settle;
@@ -31,6 +36,11 @@ struct StageRequest {
 
   /// "flow theta_deg=26"
   std::string title() const;
+
+  /// The requests under this stage's input role (input_role(stage)); the const form throws
+  /// InputError when the request has none.
+  std::vector<StageRequest>& upstream();
+  const std::vector<StageRequest>& upstream() const;
 };
 
 /// Flattened differences between two configs: "theta_deg 24 -> 26", "contact.friction added".

@@ -140,8 +140,8 @@ db::StageOutputs sample_stage(const StageWork& work) {
   const FoundExecution& flow = work.resolution.inputs.at(0).found;
 
   // The settled bed this flow started from: its height and bulk phi give h_bulk.
-  const StageRequest& flow_request = work.request.inputs.at("flow").at(0);
-  const StageRequest& settle_request = flow_request.inputs.at("settled").at(0);
+  const StageRequest& flow_request = work.request.upstream().at(0);
+  const StageRequest& settle_request = flow_request.upstream().at(0);
   const Resolution& settled = work.resolver.resolve(settle_request);
   if (!settled.existing) throw InputError(work.request.title() + ": settled bed not found");
   // A bed too thin for a bulk slab reports phi = 0: h_bulk is then unknown, not wrong.
