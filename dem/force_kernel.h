@@ -9,6 +9,16 @@
 // partner is in the block, and stores it in the pair's record in any case. A partner in a later
 // block ("cross" pair) is left to its own thread's gather, which adds those records after the
 // pass. pair_rows_rolling does the same one contact at a time, with rolling resistance.
+//
+// The early exit: a row's entries are in descending build-time surface gap g (the list's
+// order), so the pass meets them nearest first. Particle i has been at most D_i from where the
+// list was built, every particle at most D (running maxima since the last pass over every
+// entry), so a pair can touch now, or can have touched at any pass since, only if
+// g < D_i + D (triangle inequality). The first entry at or beyond that bound ends the row:
+// it and all before it have not touched since that full pass, so their touching flags are 0
+// and skipping them changes nothing, not a bit (the sums skip only zero-force pairs that
+// contribute no addition). The full pass after each build and at construction makes the
+// imported touching flags, which belong to the positions before, exact.
 // gather_particle takes a particle's sums, adds its cross pairs (rows before its block, in
 // descending order), its base contacts and gravity, then applies the closing half kick.
 //
@@ -174,6 +184,10 @@ struct PairKernel {
   const std::int32_t* row_start;
   const std::int32_t* partner;
   const std::uint8_t* image;
+  const float* gap;  // per pair, surface gap at the build (descending in each row)
+  // per particle, D_i^2: the largest squared displacement since the list's build
+  const double* moved_sq;
+  double reach;  // D + a rounding margin; infinite for a pass over every entry
   PairRecord* pair;
   Eigen::Vector3d* cross_lever;  // per pair, n x F, written for cross pairs only
   Eigen::Vector3d* rolling;  // per pair, rolling torque on i (kRolling only)
@@ -189,6 +203,7 @@ struct GatherKernel {
   SphereRecord* sphere;
   MotionRecord* motion;
   const Eigen::Vector3d* reference;  // positions the list was built at
+  double* moved_sq;                  // per particle, the largest squared displacement from there
   Eigen::Vector3d* f;
   Eigen::Vector3d* t;
   const double* inverse_mass;
@@ -259,6 +274,11 @@ inline void flush_batch(const PairKernel& kernel, ContactBatch& batch, RowBlock 
   batch.count = 0;
 }
 
+/// D_i + D + margin: entries of row i with a build-time gap at or beyond it cannot touch.
+inline double row_bound(const PairKernel& kernel, std::int64_t i) {
+  return std::sqrt(kernel.moved_sq[i]) + kernel.reach;
+}
+
 /// How far ahead of the touch test (in list entries) pair_rows prefetches the pair records.
 inline constexpr std::int32_t kPrefetchDistance = 24;
 
@@ -275,6 +295,7 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
     const Eigen::Vector3d v_i = kernel.motion[i].velocity;
     const Eigen::Vector3d w_i = kernel.motion[i].spin;
     const double m_i = kernel.motion[i].mass;
+    const double row_reach = row_bound(kernel, i);
     const std::int32_t row_first = kernel.row_start[i];
     for (std::int32_t chunk_end = kernel.row_start[i + 1]; chunk_end > row_first;
          chunk_end -= ContactBatch::kCapacity) {
@@ -284,7 +305,8 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
       }
       const int first = batch.count;
       int count = first;
-      for (std::int32_t k = chunk_end - 1; k >= chunk; --k) {
+      std::int32_t k = chunk_end - 1;
+      for (; k >= chunk && kernel.gap[k] < row_reach; --k) {
         // The pair records are read for touching pairs only, a sparse descending stream that
         // the hardware prefetcher misses: fetch them a few rows ahead.
         __builtin_prefetch(kernel.pair + std::max(k - kPrefetchDistance, 0), 1);
@@ -300,6 +322,7 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
         batch.partner[count] = j;
         count += touch ? 1 : 0;
       }
+      const bool row_done = k >= chunk;  // stopped at an entry that cannot touch
       // The touching ones again: the partner's records are in the cache by now.
       for (int c = first; c < count; ++c) {
         const std::int32_t j = batch.partner[c];
@@ -332,6 +355,7 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
         batch.row[c] = static_cast<std::int32_t>(i);
       }
       batch.count = count;
+      if (row_done) break;
     }
   }
   flush_batch(kernel, batch, block, tally);
@@ -347,7 +371,9 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
     const Eigen::Vector3d v_i = kernel.motion[i].velocity;
     const Eigen::Vector3d w_i = kernel.motion[i].spin;
     const double m_i = kernel.motion[i].mass;
-    for (std::int32_t k = kernel.row_start[i + 1] - 1; k >= kernel.row_start[i]; --k) {
+    const double row_reach = row_bound(kernel, i);
+    for (std::int32_t k = kernel.row_start[i + 1] - 1;
+         k >= kernel.row_start[i] && kernel.gap[k] < row_reach; --k) {
       const std::int32_t j = kernel.partner[k];
       const Eigen::Vector3d branch =
           x_i - kernel.sphere[j].position + (*kernel.shifts)[kernel.image[k]];
@@ -389,7 +415,7 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
 }
 
 /// The opening half kick and the drift of a step, v += dt/2 F/m, w += dt/2 T/I, x += dt v, and
-/// the displacement since the list was built.
+/// the displacement since the list was built (the particle's running maximum and the tally's).
 inline void kick_drift(const GatherKernel& kernel, std::int64_t i, StepTally& tally) {
   const double half_dt = 0.5 * kernel.dt;
   MotionRecord& motion = kernel.motion[i];
@@ -397,8 +423,9 @@ inline void kick_drift(const GatherKernel& kernel, std::int64_t i, StepTally& ta
   motion.velocity += (half_dt * kernel.inverse_mass[i]) * kernel.f[i];
   motion.spin += (half_dt * motion.inverse_inertia) * kernel.t[i];
   x += kernel.dt * motion.velocity;
-  tally.max_displacement_sq =
-      std::max(tally.max_displacement_sq, (x - kernel.reference[i]).squaredNorm());
+  const double moved_sq = (x - kernel.reference[i]).squaredNorm();
+  kernel.moved_sq[i] = std::max(kernel.moved_sq[i], moved_sq);
+  tally.max_displacement_sq = std::max(tally.max_displacement_sq, moved_sq);
 }
 
 /// Particle i of the block: its sums (emptied for the next step), the cross pairs from rows

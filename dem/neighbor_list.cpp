@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <utility>
 
@@ -112,13 +113,42 @@ void sort_row(std::vector<std::pair<std::int32_t, std::uint8_t>>& row,
   row.clear();
 }
 
+/// The largest float not above value: a stored gap never exceeds the true one, and the map is
+/// monotone, so rows sorted by the double gaps stay sorted in floats.
+float round_down(double value) {
+  const float nearest = static_cast<float>(value);
+  return static_cast<double>(nearest) > value
+             ? std::nextafter(nearest, -std::numeric_limits<float>::infinity())
+             : nearest;
+}
+
+/// A flowing pair found by the cell search: its surface gap, partner and image.
+struct ListedPair {
+  double gap;
+  std::int32_t partner;
+  std::uint8_t image;
+};
+
+/// Appends a row in descending gap, ties by partner (the image is unique per partner).
+void append_row_by_gap(std::vector<ListedPair>& row, NeighborList& list) {
+  std::sort(row.begin(), row.end(), [](const ListedPair& a, const ListedPair& b) {
+    return a.gap != b.gap ? a.gap > b.gap : a.partner < b.partner;
+  });
+  for (const ListedPair& pair : row) {
+    list.partner.push_back(pair.partner);
+    list.image.push_back(pair.image);
+    list.gap.push_back(round_down(pair.gap));
+  }
+  row.clear();
+}
+
 void build_pairs(std::span<const Eigen::Vector3d> position, std::span<const double> radius,
                  const NeighborGeometry& geometry, double max_radius, NeighborList& list) {
   const std::size_t n = position.size();
   const PeriodicBox box = geometry.box;
   const CellGrid grid = bin_particles(position, box, 2.0 * max_radius + geometry.skin);
   list.row_start.assign(n + 1, 0);
-  std::vector<std::pair<std::int32_t, std::uint8_t>> row;
+  std::vector<ListedPair> row;
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d& p = position[i];
     std::array<int, 3> xs{}, zs{};
@@ -137,15 +167,17 @@ void build_pairs(std::span<const Eigen::Vector3d> position, std::span<const doub
             const int s_z = minimum_image(delta.z(), box.z);
             delta.x() += s_x * box.x;
             delta.z() += s_z * box.z;
-            const double reach = radius[i] + radius[j] + geometry.skin;
-            if (delta.squaredNorm() < reach * reach) {
-              row.emplace_back(j, ImageShifts::code(s_x, s_z));
+            const double contact = radius[i] + radius[j];
+            const double reach = contact + geometry.skin;
+            const double distance_sq = delta.squaredNorm();
+            if (distance_sq < reach * reach) {
+              row.push_back({std::sqrt(distance_sq) - contact, j, ImageShifts::code(s_x, s_z)});
             }
           }
         }
       }
     }
-    sort_row(row, list.partner, list.image);
+    append_row_by_gap(row, list);
     list.row_start[i + 1] = static_cast<std::int32_t>(list.partner.size());
   }
 

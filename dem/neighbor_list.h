@@ -7,7 +7,10 @@
 // Each pair carries its periodic image: branch = x_i - x_j + shift(image). The incoming lists
 // (slots where a particle is the partner j) let forces be gathered per particle in a fixed
 // order, without atomics. Contacts with the fixed base spheres form a per-particle list.
-// Rows are sorted by partner index, so a list is a function of the positions alone.
+// Each pair also keeps its surface gap at the build, |branch| - (r_i + r_j). A row holds its
+// pairs in descending gap (ties by partner index), so that the force pass, which runs over a row
+// from its last entry to its first, meets them nearest first and can stop at the first that
+// cannot touch yet (dem/force_kernel.h). A list is a function of the positions alone.
 #pragma once
 
 #include <Eigen/Core>
@@ -48,6 +51,7 @@ struct NeighborList {
   std::vector<std::int32_t> row_start;  // N + 1
   std::vector<std::int32_t> partner;    // j of each slot
   std::vector<std::uint8_t> image;      // ImageShifts code of each slot
+  std::vector<float> gap;  // surface gap at the build, rounded down to a float; rows descending
   std::vector<std::int32_t> incoming_start;  // N + 1
   std::vector<std::int32_t> incoming_slot;   // slots where the particle is j, ascending
   std::vector<std::int32_t> base_start;      // N + 1

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <utility>
@@ -37,6 +38,13 @@ const Contact* find_contact(const std::vector<Contact>& contacts, std::int32_t i
   const auto it = std::lower_bound(contacts.begin(), contacts.end(), key, contact_less);
   return it != contacts.end() && it->id == id && it->partner == partner ? &*it : nullptr;
 }
+
+/// Added to the early exit's bound (dem/force_kernel.h): covers the rounding of the gaps, the
+/// displacements and the touch test, all below 1e-12 d at coordinates of order 100 d, and the
+/// float gaps are rounded down already. Far below the skin, so it skips as much as the exact bound.
+constexpr double kReachMargin = 1e-6;
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 std::string format(double value) {
   std::ostringstream out;
@@ -99,6 +107,9 @@ void Simulation::build_list() {
                                   state_.scene.neighbor.skin, state_.base_position,
                                   state_.base_radius};
   list_ = build_neighbor_list(state_.list_reference_position, p.radius, geometry);
+  // The touching flags imported next belong to earlier positions: the next pass sees every entry.
+  moved_sq_.assign(n, 0.0);
+  moved_max_sq_ = kInfinity;
 }
 
 void Simulation::rebuild() {
@@ -229,6 +240,9 @@ kernels::PairKernel Simulation::pair_kernel() {
           list_.row_start.data(),
           list_.partner.data(),
           list_.image.data(),
+          list_.gap.data(),
+          moved_sq_.data(),
+          kInfinity,
           pair_.data(),
           cross_lever_.data(),
           rolling_.data(),
@@ -245,6 +259,7 @@ kernels::GatherKernel Simulation::gather_kernel() {
   return {sphere_.data(),
           motion_.data(),
           state_.list_reference_position.data(),
+          moved_sq_.data(),
           p.force.data(),
           p.torque.data(),
           inverse_mass_.data(),
@@ -319,6 +334,10 @@ void Simulation::run(std::int64_t steps) {
   std::int64_t done = 0;
   kernels::StepTally last;
   std::int64_t warnings = 0;
+  // The largest displacement of any particle since the last pass over every entry; infinite
+  // while the list has had no such pass. Read at the start, written back by thread 0.
+  const double opening_reach_sq = moved_max_sq_;
+  double closing_reach_sq = opening_reach_sq;
   pack();
 #pragma omp parallel num_threads(threads_)
   {
@@ -338,8 +357,11 @@ void Simulation::run(std::int64_t steps) {
     sync->arrive_and_wait();
     kernels::StepTally total = combine(shares, team);
     std::int64_t large_overlaps = 0;
+    double reach_sq = opening_reach_sq;  // every thread computes the same values
     for (std::int64_t s = 0; s < steps; ++s) {
-      if (total.max_displacement_sq > half_skin * half_skin) {
+      // The largest displacement now: that of the last drift, or none right after a build.
+      double now_sq = total.max_displacement_sq;
+      if (now_sq > half_skin * half_skin) {
         if (thread == 0) {
           try {
             rebuild();
@@ -349,15 +371,24 @@ void Simulation::run(std::int64_t steps) {
         }
         sync->arrive_and_wait();
         if (rebuild_error) break;
+        reach_sq = kInfinity;  // the imported touching flags are of the positions before
+        now_sq = 0.0;
       }
+      // D of this pass (dem/force_kernel.h): the largest displacement of any particle at the
+      // passes since the last full one, this one included (monotone, so every pair that
+      // touched at one of them is still within the bound); a full pass after each build.
+      const bool full_pass = std::isinf(reach_sq);
+      if (!full_pass) reach_sq = std::max(reach_sq, now_sq);
       kernels::StepTally tally;
-      const kernels::PairKernel pairs = pair_kernel();
+      kernels::PairKernel pairs = pair_kernel();
+      pairs.reach = std::sqrt(reach_sq) + kReachMargin;  // infinite for a full pass
       const kernels::RowBlock block = row_share(list_.row_start, thread, team);
       if constexpr (kRolling) {
         kernels::pair_rows_rolling(pairs, block, tally);
       } else {
         kernels::pair_rows(pairs, block, batch, tally);
       }
+      if (full_pass) reach_sq = now_sq;  // its touching flags are exact: D counts from here
       sync->arrive_and_wait();
       const kernels::GatherKernel gather = gather_kernel();
       const bool open_next_step = s + 1 < steps;
@@ -372,11 +403,13 @@ void Simulation::run(std::int64_t steps) {
         done = s + 1;
         last = total;
         warnings = large_overlaps;
+        closing_reach_sq = reach_sq;
       }
       if (unstable(total)) break;
     }
   }
   if (rebuild_error) std::rethrow_exception(rebuild_error);
+  moved_max_sq_ = closing_reach_sq;
   unpack();
   state_.step += done;
   state_.large_overlap_warnings += warnings;

@@ -94,6 +94,11 @@ class Simulation {
   std::vector<Eigen::Vector3d> cross_lever_;  // per pair, n x F of cross pairs
   std::vector<Eigen::Vector3d> rolling_;      // per pair, rolling torque on i (kRolling only)
   std::vector<std::uint8_t> touching_;        // per pair
+  // The early exit of the pair pass (dem/force_kernel.h): per particle, the largest squared
+  // displacement since the list's build; and the largest of any particle since the last pass
+  // over every entry, infinite until that pass has happened for the current list.
+  std::vector<double> moved_sq_;
+  double moved_max_sq_ = 0.0;
   kernels::ContactSums sums_;
   std::vector<Eigen::Vector3d> base_spring_;
   std::vector<Eigen::Vector3d> base_force_;

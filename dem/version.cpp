@@ -6,8 +6,10 @@ namespace chuteflow::dem {
 // dem.2: DampingModel::kLiggghts follows LIGGGHTS 3.8's tangential update and Coulomb rule.
 // dem.3: contact forces summed in another order (Newton's third law into per-particle sums):
 //        the same physics, other rounding.
+// dem.4: neighbour rows in descending build-time gap (the pair pass stops at the first entry
+//        that cannot touch): contact forces summed in another order, other rounding.
 std::string_view engine_version() {
-  return CHUTEFLOW_VERSION "+dem.3";
+  return CHUTEFLOW_VERSION "+dem.4";
 }
 
 }  // namespace chuteflow::dem

@@ -4,8 +4,6 @@
 #include <gtest/gtest.h>
 
 #include "dem/drivers/flow.h"
-#include "dem/drivers/settle.h"
-#include "dem/rng.h"
 #include "dem/serialization.h"
 #include "tests/dem/scenes.h"
 
@@ -14,22 +12,10 @@ namespace {
 
 using testing::bitwise_equal;
 
-/// 400 particles on a dense insertion lattice (gaps below 0.1 d) lowered onto the base, stirred
-/// with random velocities of order 0.5 so that they collide at once and pile up under gravity;
-/// a small skin makes the list rebuild often.
+/// 400 particles stirred with velocities of order 0.5 on an 8 d base; a small skin (0.15 d)
+/// makes the list rebuild often.
 State stirred_bed(double rolling_friction) {
-  SceneConfig scene = paper_scene(8.0, 400);
-  scene.neighbor.skin = 0.15;
-  scene.insertion.spacing = 1.0;
-  scene.contact.rolling_friction = rolling_friction;
-  State state = insert_particles(scene);
-  PortableRng rng(99);
-  for (std::size_t k = 0; k < state.particles.size(); ++k) {
-    state.particles.position[k].y() -= 0.5;  // the lowest layer just clears the base tops
-    state.particles.velocity[k] =
-        0.5 * Eigen::Vector3d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
-  }
-  return state;
+  return testing::stirred_bed({.rolling_friction = rolling_friction});
 }
 
 FlowConfig short_flow(const State& state, int threads) {
@@ -57,7 +43,8 @@ void expect_bitwise_equal(const State& a, const State& b) {
   for (std::size_t k = 0; k < a.contacts.size(); ++k) {
     EXPECT_EQ(a.contacts[k].id, b.contacts[k].id);
     EXPECT_EQ(a.contacts[k].partner, b.contacts[k].partner);
-    EXPECT_TRUE(bitwise_equal(std::vector{a.contacts[k].spring}, std::vector{b.contacts[k].spring}));
+    EXPECT_TRUE(
+        bitwise_equal(std::vector{a.contacts[k].spring}, std::vector{b.contacts[k].spring}));
     EXPECT_TRUE(bitwise_equal(std::vector{a.contacts[k].force}, std::vector{b.contacts[k].force}));
   }
 }

@@ -107,6 +107,22 @@ TEST_P(NeighborListTest, EqualsBruteForce) {
     }
     EXPECT_EQ(listed, brute_force_pairs(c, box, param.skin)) << "seed " << seed;
 
+    // Each slot's gap is the surface gap at these positions, rounded down to a float (a float
+    // holds 24 bits: below 1.2e-7 from a gap under 1.5 d), and rows descend in gap.
+    const ImageShifts shifts(box);
+    for (std::size_t i = 0; i < c.position.size(); ++i) {
+      for (int k = list.row_start[i]; k < list.row_start[i + 1]; ++k) {
+        const int j = list.partner[k];
+        const double exact = (c.position[i] - c.position[j] + shifts[list.image[k]]).norm() -
+                             (c.radius[i] + c.radius[j]);
+        EXPECT_LE(static_cast<double>(list.gap[k]), exact);
+        EXPECT_LT(exact - static_cast<double>(list.gap[k]), 1.2e-7);
+        if (k > list.row_start[i]) {
+          EXPECT_LE(list.gap[k], list.gap[k - 1]);
+        }
+      }
+    }
+
     // The incoming lists hold every slot exactly once, under its partner.
     std::vector<int> seen(list.pair_count(), 0);
     for (std::size_t j = 0; j < c.position.size(); ++j) {

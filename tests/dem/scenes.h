@@ -7,7 +7,9 @@
 #include <vector>
 
 #include "dem/base.h"
+#include "dem/drivers/settle.h"
 #include "dem/presets.h"
+#include "dem/rng.h"
 #include "dem/scene.h"
 #include "dem/state.h"
 #include "dem/time_step.h"
@@ -44,6 +46,33 @@ inline State make_state(const SceneConfig& scene, const std::vector<Sphere>& sph
     p.mass.push_back(d * d * d);
     p.force.push_back(d * d * d * g);
     p.torque.push_back(Eigen::Vector3d::Zero());
+  }
+  return state;
+}
+
+/// A stirred bed: `count` particles on a dense insertion lattice (gaps below 0.1 d) lowered onto
+/// the base of a box x box scene and given random velocities of up to `speed` per component, so
+/// that they collide at once and pile up under gravity.
+struct StirredBed {
+  double box = 8.0;
+  std::int64_t count = 400;
+  double skin = 0.15;
+  double speed = 0.5;
+  double rolling_friction = 0.0;
+  std::uint64_t seed = 99;
+};
+
+inline State stirred_bed(const StirredBed& bed) {
+  SceneConfig scene = paper_scene(bed.box, bed.count);
+  scene.neighbor.skin = bed.skin;
+  scene.insertion.spacing = 1.0;
+  scene.contact.rolling_friction = bed.rolling_friction;
+  State state = insert_particles(scene);
+  PortableRng rng(bed.seed);
+  for (std::size_t k = 0; k < state.particles.size(); ++k) {
+    state.particles.position[k].y() -= 0.5;  // the lowest layer just clears the base tops
+    state.particles.velocity[k] =
+        bed.speed * Eigen::Vector3d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
   }
   return state;
 }

@@ -1,0 +1,125 @@
+// The pair pass's early exit (dem/force_kernel.h) skips list entries whose build-time gap is
+// beyond what the displacements since the build can have closed. If that bound were too small,
+// or the touching flags of skipped entries stale, pairs would touch without being evaluated (or
+// keep a contact that ended): these tests count the touching pairs by brute force at every step
+// and watch contacts that form late in a list's life.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dem/simulation.h"
+#include "tests/dem/scenes.h"
+
+namespace chuteflow::dem {
+namespace {
+
+using testing::make_state;
+using testing::Sphere;
+
+/// The touching pairs (flowing and base) at the particles' positions, by brute force, with the
+/// engine's arithmetic: branch x_i - x_j + minimum-image shift, |branch|^2 < (r_i + r_j)^2.
+std::size_t brute_force_touching(const State& state, const Particles& p) {
+  const double box_x = state.scene.box_x, box_z = state.scene.box_z;
+  const auto shift = [](double delta, double length) {
+    if (delta > 0.5 * length) return -1;
+    if (delta < -0.5 * length) return 1;
+    return 0;
+  };
+  const auto touches = [&](const Eigen::Vector3d& x_i, const Eigen::Vector3d& x_j, double r_sum) {
+    Eigen::Vector3d branch = x_i - x_j;
+    branch.x() += shift(branch.x(), box_x) * box_x;
+    if (std::fabs(branch.x()) >= r_sum) return false;  // exact: |b|^2 >= b_x^2 in floats too
+    branch.z() += shift(branch.z(), box_z) * box_z;
+    return branch.squaredNorm() < r_sum * r_sum;
+  };
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      count += touches(p.position[i], p.position[j], p.radius[i] + p.radius[j]) ? 1 : 0;
+    }
+    for (const Eigen::Vector3d& base : state.base_position) {
+      count += touches(p.position[i], base, p.radius[i] + state.base_radius) ? 1 : 0;
+    }
+  }
+  return count;
+}
+
+/// A granular gas collapsing into a pile, with contacts forming at every step: 200 particles
+/// stirred with velocities of order 1 on a 6 d base. A 0.5 d skin keeps each list for hundreds
+/// of steps, so most contacts form late in a list's life.
+State stirred_gas(double rolling_friction) {
+  return testing::stirred_bed({.box = 6.0,
+                               .count = 200,
+                               .skin = 0.5,
+                               .speed = 1.0,
+                               .rolling_friction = rolling_friction,
+                               .seed = 17});
+}
+
+TEST(PairPassEarlyExit, EveryTouchingPairIsEvaluatedAtEveryStep) {
+  // Both pair passes: the batched one and, with rolling resistance, the one contact at a time.
+  // One thread: the bound is per row, so the split into blocks does not matter (and the
+  // determinism tests show that two threads give the same bits).
+  for (const double rolling : {0.0, 0.1}) {
+    const State start = stirred_gas(rolling);
+    Simulation simulation(start, 1, InstabilityLimits{});
+    std::int64_t last_rebuild = 0, rebuilds = simulation.neighbor_rebuilds();
+    std::size_t previous = simulation.touching_pairs();
+    std::int64_t late_new_contacts = 0;  // contacts gained 100+ steps after a rebuild
+    for (std::int64_t step = 1; step <= 1200; ++step) {
+      simulation.advance(1);
+      if (simulation.neighbor_rebuilds() != rebuilds) {
+        rebuilds = simulation.neighbor_rebuilds();
+        last_rebuild = step;
+      }
+      // The engine's flags after a step are those of its last pass, at these positions.
+      const std::size_t touching = simulation.touching_pairs();
+      ASSERT_EQ(touching, brute_force_touching(start, simulation.particles()))
+          << "step " << step << ", rolling " << rolling;
+      if (step - last_rebuild >= 100 && touching > previous) {
+        late_new_contacts += static_cast<std::int64_t>(touching - previous);
+      }
+      previous = touching;
+    }
+    // The check has teeth: the lists lived long (2 rebuilds in 1200 steps) and about 150 net
+    // contacts were gained 100 or more steps after a rebuild.
+    EXPECT_GE(rebuilds, 2);
+    EXPECT_GT(late_new_contacts, 100);
+  }
+}
+
+TEST(PairPassEarlyExit, HeadOnPairMeetingLateInTheListsLifeRebounds) {
+  // Gap 0.4 d closed by both spheres at speed 1: they meet after 0.2 tau, each 0.2 d (and
+  // 0.02 d of fall) from where the list was built, below the rebuild threshold skin/2 = 0.25 d.
+  // The pair touches only because both moved: a bound from one displacement (0.2 d) would skip
+  // it, and the spheres would pass into each other instead of rebounding.
+  SceneConfig scene = paper_scene(12.0, 2);
+  scene.neighbor.skin = 0.5;
+  Sphere a, b;
+  a.position = Eigen::Vector3d(6.0 - 0.7, 5.0, 6.0);
+  b.position = Eigen::Vector3d(6.0 + 0.7, 5.0, 6.0);
+  a.velocity = Eigen::Vector3d(1.0, 0.0, 0.0);
+  b.velocity = Eigen::Vector3d(-1.0, 0.0, 0.0);
+  const State start = make_state(scene, {a, b}, false);
+  Simulation simulation(start, 1, InstabilityLimits{});
+  std::int64_t first_touch = -1;
+  for (std::int64_t step = 1; step <= 3000 && first_touch < 0; ++step) {
+    simulation.advance(1);
+    ASSERT_EQ(simulation.touching_pairs(), brute_force_touching(start, simulation.particles()));
+    if (simulation.touching_pairs() > 0) first_touch = step;
+  }
+  ASSERT_GT(first_touch, 0);
+  EXPECT_EQ(simulation.neighbor_rebuilds(), 0);  // the list built at the start found it
+  EXPECT_NEAR(simulation.time(), 0.2, 0.01);     // 0.4 d closed at a relative speed of 2
+  simulation.advance(1000);                      // through the contact (~ 60 steps) and past it
+  const Particles& p = simulation.particles();
+  const std::size_t first = p.id[0] == 0 ? 0 : 1;
+  // Sphere 0 came from the left at +1: it leaves to the left (e_n = 0.5 of the paper's scene
+  // keeps about half the speed).
+  EXPECT_LT(p.velocity[first].x(), -0.3);
+  EXPECT_GT(p.velocity[1 - first].x(), 0.3);
+  EXPECT_EQ(simulation.touching_pairs(), 0u);
+}
+
+}  // namespace
+}  // namespace chuteflow::dem
