@@ -36,10 +36,13 @@ inline constexpr double kMaxAccurateDtFraction = 0.08;
 /// E = 1e5 Pa failed at 0.2 t_c, 1e6 and 1e7 Pa at 0.3 t_c.
 inline constexpr double kSmallestFailingDtFraction = 0.2;
 inline constexpr double kStabilitySafety = 0.25;
-/// 3e5 Pa found no steady state in 400 t0 (decelerating) and 1e5 Pa hit the 0.1 d overlap stop;
-/// 3e6 Pa gave I 8 % lower on its two steady beds of three (pooled z = 2.3: unresolved, so no
-/// softer default).
-inline constexpr double kMinAccurateYoungModulus = 1.0e6 / 12.84;  // 1e6 Pa, d = 1 mm
+/// 3e5 Pa found no steady state in 400 t0 (decelerating) and 1e5 Pa hit the 0.1 d overlap stop.
+/// 1e6 Pa is not stiff enough: on the 20d layer of paper-small (10d base, 2000 grains) it gave
+/// I = 0.0975 +- 0.0009 at 22 deg against 0.0874 +- 0.0014 and 0.0895 +- 0.0010 at 1e7 Pa
+/// (t_c/50, t_c/25; +9..11 %, z >= 5), and was still accelerating at 26 deg after 1000 t0 where
+/// 1e7 Pa was steady; on the study's 6d base, 3e6 and 1e7 Pa gave I 8 % and 6 % below 1e6 Pa
+/// (z = 2.3, 3.2). So the paper's modulus is the softest accurate one (docs/accuracy.md).
+inline constexpr double kMinAccurateYoungModulus = 1.0e7 / 12.84;  // 1e7 Pa, d = 1 mm
 /// The base-size axis (second round, 2026-12-13, h ~ 10d, 2d base spheres; docs/accuracy.md):
 /// against the 30d base (9000 particles, I = 0.2496), the 6d base's three realisations give I
 /// 4.1 % higher (0.2598, z = 3.0), the 20d base 0.6 % lower (z = 0.5); phi, mu, N1/P and N2/P

@@ -21,12 +21,13 @@ TEST(Numerics, TighterTargetsGiveSmallerStepsLongerRunsStifferGrains) {
   AccuracyTarget tight;
   tight.relative_error = 0.01;
   tight.restitution_error = 0.001;
-  tight.overlap_fraction = 0.002;
+  tight.overlap_fraction = 0.0005;  // binds above the 1e7 Pa accuracy floor at h = 20 d
   const Numerics a = choose_numerics(loose, scene);
   const Numerics b = choose_numerics(tight, scene);
   EXPECT_LT(b.dt_fraction, a.dt_fraction);
   EXPECT_GT(b.duration, a.duration);
   EXPECT_GT(b.young_modulus, a.young_modulus);
+  EXPECT_DOUBLE_EQ(a.young_modulus, kMinAccurateYoungModulus);  // the loose one is the floor
   // The window scales as target^-2 / area beyond the onset: 5x tighter is 25x the window on the
   // same base (exact by construction, so to round-off); the tight target also takes the larger
   // base, whose area shortens the window.
