@@ -5,13 +5,17 @@
 
 namespace chuteflow::dem {
 
+int base_spheres_along(double period, double diameter) {
+  return std::max(1, static_cast<int>(std::lround(period / diameter)));
+}
+
 std::vector<Eigen::Vector3d> make_base(const SceneConfig& scene) {
   const double d_b = scene.base.diameter;
-  const int n_x = std::max(1, static_cast<int>(std::lround(scene.box_x / d_b)));
+  const int n_x = base_spheres_along(scene.box_x, d_b);
   const double a_x = scene.box_x / n_x;
   int n_z = 0;
   if (scene.base.layout == BaseLayout::kSquare) {
-    n_z = std::max(1, static_cast<int>(std::lround(scene.box_z / d_b)));
+    n_z = base_spheres_along(scene.box_z, d_b);
   } else {
     const double row_spacing = d_b * std::sqrt(3.0) / 2.0;
     n_z = std::max(2, 2 * static_cast<int>(std::lround(scene.box_z / (2.0 * row_spacing))));

@@ -19,4 +19,8 @@ namespace chuteflow::dem {
 
 std::vector<Eigen::Vector3d> make_base(const SceneConfig& scene);
 
+/// How many base spheres of `diameter` a row along a period holds: the nearest whole number, at
+/// least one (make_base's n_x and square n_z; SceneConfig::validate checks the spacing it gives).
+int base_spheres_along(double period, double diameter);
+
 }  // namespace chuteflow::dem

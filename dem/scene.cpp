@@ -5,6 +5,7 @@
 #include <set>
 #include <sstream>
 
+#include "dem/base.h"
 #include "dem/errors.h"
 
 namespace chuteflow::dem {
@@ -34,7 +35,7 @@ void require(bool ok, std::string_view path, double value, std::string_view boun
 // nearest boxes and diameters that tile. Within 1 % the lattice only breathes.
 void require_whole_base_rows(std::string_view path, double period, double diameter) {
   const double rows = period / diameter;
-  const double whole = std::max(1.0, std::round(rows));
+  const int whole = base_spheres_along(period, diameter);
   if (std::abs(period / whole - diameter) <= 0.01 * diameter) return;
   const double below = std::max(1.0, std::floor(rows));
   const double above = std::ceil(rows);
