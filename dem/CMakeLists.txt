@@ -7,6 +7,7 @@ add_library(chuteflow_dem STATIC
   force_kernel.cpp
   neighbor_list.cpp
   presets.cpp
+  row_balance.cpp
   scene.cpp
   serialization.cpp
   simulation.cpp

@@ -92,14 +92,14 @@ CellGrid bin_particles(std::span<const Eigen::Vector3d> position, PeriodicBox bo
   return grid;
 }
 
-/// Spreads the low 21 bits of v to every third bit.
+/// Spreads the low 21 bits of v to every second bit (the even ones).
 std::uint64_t spread_bits(std::uint64_t v) {
   v &= 0x1fffff;
-  v = (v | v << 32) & 0x1f00000000ffffULL;
-  v = (v | v << 16) & 0x1f0000ff0000ffULL;
-  v = (v | v << 8) & 0x100f00f00f00f00fULL;
-  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-  v = (v | v << 2) & 0x1249249249249249ULL;
+  v = (v | v << 16) & 0x0000ffff0000ffffULL;
+  v = (v | v << 8) & 0x00ff00ff00ff00ffULL;
+  v = (v | v << 4) & 0x0f0f0f0f0f0f0f0fULL;
+  v = (v | v << 2) & 0x3333333333333333ULL;
+  v = (v | v << 1) & 0x5555555555555555ULL;
   return v;
 }
 
@@ -251,16 +251,17 @@ NeighborList build_neighbor_list(std::span<const Eigen::Vector3d> position,
   return list;
 }
 
-std::vector<std::int32_t> morton_order(std::span<const Eigen::Vector3d> position,
+std::vector<std::int32_t> layered_morton_order(std::span<const Eigen::Vector3d> position,
                                        std::span<const std::int32_t> id, PeriodicBox box,
                                        double cell) {
   const CellGrid grid = bin_particles(position, box, cell);
   std::vector<std::pair<std::uint64_t, std::int32_t>> key(position.size());
   for (std::size_t k = 0; k < position.size(); ++k) {
     const auto& p = position[k];
-    const std::uint64_t code = spread_bits(static_cast<std::uint64_t>(grid.cell_x(p.x()))) |
-                               spread_bits(static_cast<std::uint64_t>(grid.cell_y(p.y()))) << 1 |
-                               spread_bits(static_cast<std::uint64_t>(grid.cell_z(p.z()))) << 2;
+    // The layer above the 2 x 21 bits of the interleaved x and z cells.
+    const std::uint64_t code = static_cast<std::uint64_t>(grid.cell_y(p.y())) << 42 |
+                               spread_bits(static_cast<std::uint64_t>(grid.cell_x(p.x()))) |
+                               spread_bits(static_cast<std::uint64_t>(grid.cell_z(p.z()))) << 1;
     key[k] = {code, static_cast<std::int32_t>(k)};
   }
   std::sort(key.begin(), key.end(), [&](const auto& a, const auto& b) {

@@ -1,5 +1,5 @@
-// Verlet neighbour lists built from cell lists, periodic in x and z, and the Morton ordering
-// applied to the particles before each build.
+// Verlet neighbour lists built from cell lists, periodic in x and z, and the layered Morton
+// ordering applied to the particles before each build.
 //
 // Pairs of flowing particles form a half list (each pair once, j > i in working order) in
 // compressed rows; a pair is listed when its centre distance is below r_i + r_j + skin, so the
@@ -73,9 +73,14 @@ struct NeighborGeometry {
 NeighborList build_neighbor_list(std::span<const Eigen::Vector3d> position,
                                  std::span<const double> radius, const NeighborGeometry& geometry);
 
-/// The permutation that sorts particles along a Morton (Z-order) curve through cells of side
-/// `cell`, ties broken by id: new position k holds old particle order[k].
-std::vector<std::int32_t> morton_order(std::span<const Eigen::Vector3d> position,
+/// The permutation that sorts particles into layers of cells of side `cell` stacked in y, bottom
+/// first, each layer along a Morton (Z-order) curve of its cells in x and z, ties broken by id:
+/// new position k holds old particle order[k]. Neighbours stay close in memory (a partner is
+/// at most about two layers ahead), and a contiguous block of particles, a thread's share of
+/// the rows (dem/row_balance.h), is a horizontal slab: it meets the next block at one plane
+/// (a 3D Morton curve's halves meet at two, through the periodic boundary), which halves the
+/// pairs whose force crosses between threads.
+std::vector<std::int32_t> layered_morton_order(std::span<const Eigen::Vector3d> position,
                                        std::span<const std::int32_t> id, PeriodicBox box,
                                        double cell);
 

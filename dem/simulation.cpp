@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -14,6 +15,7 @@
 
 #include "dem/errors.h"
 #include "dem/force_kernel.h"
+#include "dem/row_balance.h"
 #include "dem/step_barrier.h"
 #include "dem/time_step.h"
 
@@ -86,7 +88,7 @@ void Simulation::reorder() {
     x.z() = wrap_periodic(x.z(), box.z);
   }
   const double cell = state_.scene.max_diameter() + state_.scene.neighbor.skin;
-  const std::vector<std::int32_t> order = morton_order(p.position, p.id, box, cell);
+  const std::vector<std::int32_t> order = layered_morton_order(p.position, p.id, box, cell);
   permute(p.id, order);
   permute(p.position, order);
   permute(p.velocity, order);
@@ -291,34 +293,17 @@ namespace {
 /// A thread's share of the step, on its own cache line.
 struct alignas(64) TallyShare {
   kernels::StepTally tally;
+  double busy_seconds = 0.0;  // in the pair pass and the gather, since the start of advance()
 };
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
 
 kernels::StepTally combine(const std::vector<TallyShare>& shares, int team) {
   kernels::StepTally total;
   for (int t = 0; t < team; ++t) total.combine(shares[t].tally);
   return total;
-}
-
-/// Thread `thread` of `team` takes rows [first, last): about equal shares of particles plus list
-/// entries (the split changes no result, only the balance).
-kernels::RowBlock row_share(const std::vector<std::int32_t>& row_start, int thread, int team) {
-  const auto n = static_cast<std::int64_t>(row_start.size()) - 1;
-  const auto cost = [&](std::int64_t i) { return row_start[i] + i; };
-  const auto first_at = [&](int t) -> std::int64_t {
-    if (t >= team) return n;
-    const std::int64_t target = (cost(n) * t) / team;
-    std::int64_t lo = 0, hi = n;  // the first i with cost(i) >= target
-    while (lo < hi) {
-      const std::int64_t mid = lo + (hi - lo) / 2;
-      if (cost(mid) < target) {
-        lo = mid + 1;
-      } else {
-        hi = mid;
-      }
-    }
-    return lo;
-  };
-  return {first_at(thread), first_at(thread + 1)};
 }
 
 }  // namespace
@@ -345,6 +330,11 @@ void Simulation::run(std::int64_t steps) {
     const int team = omp_get_num_threads();
 #pragma omp single
     sync.emplace(team);
+    RowBalance balance = balance_.team() == team ? balance_ : RowBalance(team);
+    SpinBudget spin;
+    // Every thread's busy time at the last update, and over the interval since.
+    std::vector<double> busy_before(static_cast<std::size_t>(team), 0.0);
+    std::vector<double> busy(static_cast<std::size_t>(team));
     const std::int64_t own_first = n * thread / team;
     const std::int64_t own_last = n * (thread + 1) / team;
     kernels::ContactBatch batch;
@@ -354,7 +344,7 @@ void Simulation::run(std::int64_t steps) {
       for (std::int64_t i = own_first; i < own_last; ++i) kernels::kick_drift(kernel, i, opening);
       shares[thread].tally = opening;
     }
-    sync->arrive_and_wait();
+    sync->arrive_and_wait(spin);
     kernels::StepTally total = combine(shares, team);
     std::int64_t large_overlaps = 0;
     double reach_sq = opening_reach_sq;  // every thread computes the same values
@@ -369,7 +359,7 @@ void Simulation::run(std::int64_t steps) {
             rebuild_error = std::current_exception();
           }
         }
-        sync->arrive_and_wait();
+        sync->arrive_and_wait(spin);
         if (rebuild_error) break;
         reach_sq = kInfinity;  // the imported touching flags are of the positions before
         now_sq = 0.0;
@@ -379,25 +369,39 @@ void Simulation::run(std::int64_t steps) {
       // touched at one of them is still within the bound); a full pass after each build.
       const bool full_pass = std::isinf(reach_sq);
       if (!full_pass) reach_sq = std::max(reach_sq, now_sq);
+      const auto pass_from = std::chrono::steady_clock::now();
       kernels::StepTally tally;
       kernels::PairKernel pairs = pair_kernel();
       pairs.reach = std::sqrt(reach_sq) + kReachMargin;  // infinite for a full pass
-      const kernels::RowBlock block = row_share(list_.row_start, thread, team);
+      const kernels::RowBlock block = balance.block(list_.row_start, thread);
       if constexpr (kRolling) {
         kernels::pair_rows_rolling(pairs, block, tally);
       } else {
         kernels::pair_rows(pairs, block, batch, tally);
       }
       if (full_pass) reach_sq = now_sq;  // its touching flags are exact: D counts from here
-      sync->arrive_and_wait();
+      double busy_seconds = seconds_since(pass_from);
+      sync->arrive_and_wait(spin);
+      const auto gather_from = std::chrono::steady_clock::now();
       const kernels::GatherKernel gather = gather_kernel();
       const bool open_next_step = s + 1 < steps;
       for (std::int64_t i = block.first; i < block.last; ++i) {
         kernels::gather_particle<kRolling>(gather, block, i, open_next_step, tally);
       }
       shares[thread].tally = tally;
-      sync->arrive_and_wait();
+      busy_seconds += seconds_since(gather_from);
+      shares[thread].busy_seconds += busy_seconds;
+      sync->arrive_and_wait(spin);
       total = combine(shares, team);  // every thread the same, so all take the same branches
+      if ((state_.step + s + 1) % RowBalance::kInterval == 0) {
+        // Every thread updates its own copy from the same times, so all copies agree (a time
+        // is written again only after the next barrier, which every reader passes first).
+        for (int t = 0; t < team; ++t) {
+          busy[t] = shares[t].busy_seconds - busy_before[t];
+          busy_before[t] = shares[t].busy_seconds;
+        }
+        balance.update(busy);
+      }
       large_overlaps += total.large_overlaps;
       if (thread == 0) {
         done = s + 1;
@@ -407,6 +411,7 @@ void Simulation::run(std::int64_t steps) {
       }
       if (unstable(total)) break;
     }
+    if (thread == 0) balance_ = balance;
   }
   if (rebuild_error) std::rethrow_exception(rebuild_error);
   moved_max_sq_ = closing_reach_sq;

@@ -30,6 +30,7 @@
 #include "dem/contact/hertz_mindlin.h"
 #include "dem/force_kernel.h"
 #include "dem/neighbor_list.h"
+#include "dem/row_balance.h"
 #include "dem/scene.h"
 #include "dem/state.h"
 
@@ -100,6 +101,7 @@ class Simulation {
   std::vector<double> moved_sq_;
   double moved_max_sq_ = 0.0;
   kernels::ContactSums sums_;
+  RowBalance balance_;  // the threads' split of the rows, kept across advance() calls
   std::vector<Eigen::Vector3d> base_spring_;
   std::vector<Eigen::Vector3d> base_force_;
   std::vector<std::uint8_t> base_touching_;

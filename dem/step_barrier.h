@@ -1,20 +1,47 @@
 // The barrier the threads of one Simulation::advance() meet at, twice per step.
 //
-// A step's phases take a few hundred microseconds on the paper's scene, and a thread usually
-// waits for its partner a few tens of them. std::barrier (libstdc++) spins only a few dozen
-// iterations before it sleeps on a futex, and a futex sleep and wake costs about as much as the
-// wait itself; OpenMP's barriers spin for up to GOMP_SPINCOUNT iterations, which burns a whole
-// CPU while a partner is descheduled on a loaded host. This one spins for a bounded time (about
-// 10 microseconds, the usual wait of a balanced step on free cores) and then sleeps
-// (std::atomic::wait), and only wakes sleepers that exist. Measured (docs/performance.md): 500
-// grains, 2 threads, 36 us per step against 58-65 us with std::barrier; on a host whose other
-// load leaves the team one core, a 100 us spin cost 20-30 % against std::barrier, 10 us about 5 %.
+// A step's phases take a few hundred microseconds on the paper's scene, and a thread waits for
+// its partner from a few up to some tens of them (the host's noise, the split's slack). A
+// futex sleep and wake costs about as much on this VM (tens of microseconds, mostly in the
+// kernel), so a thread should spin through such waits; but a partner descheduled by a loaded
+// host is away for milliseconds, and spinning through that burns a CPU that the partner may
+// need. OpenMP's barriers spin for up to GOMP_SPINCOUNT iterations whatever happens; std::barrier
+// (libstdc++) spins a few dozen iterations and then sleeps.
+//
+// So each thread's spin adapts (SpinBudget): a wait that outlasts the spin sleeps, and if the
+// sleep turns out short (below kWorthSpinning) the next spin is twice as long, up to about 180
+// microseconds; if long, half as long, down to about 11. On free cores the spin settles at
+// the length of the usual wait, and on a loaded host at the short end. Only sleepers that exist
+// are woken. Measured in docs/performance.md.
 #pragma once
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 
 namespace chuteflow::dem {
+
+/// One thread's spin length before it sleeps at a StepBarrier, adapted to its recent waits.
+class SpinBudget {
+ public:
+  // PAUSE takes about 22 ns on the current hosts' cores: 512 of them about 11 us.
+  static constexpr int kMinSpins = 512;
+  static constexpr int kMaxSpins = 8192;
+  /// A sleep shorter than this would have been cheaper spun through.
+  static constexpr std::chrono::microseconds kWorthSpinning{200};
+
+  int spins() const { return spins_; }
+
+  /// After a wait that outlasted the spin and slept for `slept`.
+  void after_sleep(std::chrono::steady_clock::duration slept) {
+    spins_ = slept < kWorthSpinning ? std::min(2 * spins_, kMaxSpins)
+                                    : std::max(spins_ / 2, kMinSpins);
+  }
+
+ private:
+  int spins_ = kMinSpins;
+};
 
 class StepBarrier {
  public:
@@ -22,7 +49,7 @@ class StepBarrier {
   StepBarrier(const StepBarrier&) = delete;
   StepBarrier& operator=(const StepBarrier&) = delete;
 
-  void arrive_and_wait() {
+  void arrive_and_wait(SpinBudget& budget) {
     const std::uint32_t phase = phase_.load();
     if (arrived_.fetch_add(1) + 1 == team_) {
       arrived_.store(0);
@@ -30,19 +57,18 @@ class StepBarrier {
       if (sleepers_.load() > 0) phase_.notify_all();
       return;
     }
-    for (int spin = 0; spin < kSpins; ++spin) {
+    for (int spin = 0; spin < budget.spins(); ++spin) {
       if (phase_.load(std::memory_order_acquire) != phase) return;
       __builtin_ia32_pause();
     }
+    const auto asleep = std::chrono::steady_clock::now();
     sleepers_.fetch_add(1);
     while (phase_.load() == phase) phase_.wait(phase);
     sleepers_.fetch_sub(1);
+    budget.after_sleep(std::chrono::steady_clock::now() - asleep);
   }
 
  private:
-  // About 10 microseconds of PAUSE on current x86 cores (tens of cycles each).
-  static constexpr int kSpins = 512;
-
   const int team_;
   alignas(64) std::atomic<int> arrived_{0};
   alignas(64) std::atomic<std::uint32_t> phase_{0};

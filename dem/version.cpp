@@ -8,8 +8,10 @@ namespace chuteflow::dem {
 //        the same physics, other rounding.
 // dem.4: neighbour rows in descending build-time gap (the pair pass stops at the first entry
 //        that cannot touch): contact forces summed in another order, other rounding.
+// dem.5: particles ordered in horizontal layers (each along a Morton curve in x and z) instead
+//        of one 3D Morton curve: other list order, other rounding.
 std::string_view engine_version() {
-  return CHUTEFLOW_VERSION "+dem.4";
+  return CHUTEFLOW_VERSION "+dem.5";
 }
 
 }  // namespace chuteflow::dem

@@ -49,14 +49,18 @@ void expect_bitwise_equal(const State& a, const State& b) {
   }
 }
 
-TEST(Determinism, OneAndTwoThreadsGiveBitwiseIdenticalTrajectories) {
+// The threads' split of the rows follows their measured speed (dem/row_balance.h), so two and
+// three threads also run through splits that differ from run to run: none may change a bit.
+TEST(Determinism, OneTwoAndThreeThreadsGiveBitwiseIdenticalTrajectories) {
   for (const double rolling : {0.0, 0.1}) {
     const State start = stirred_bed(rolling);
     const State one = flow(start, short_flow(start, 1));
-    const State two = flow(start, short_flow(start, 2));
     EXPECT_GT(one.neighbor_rebuilds, 5);
     EXPECT_GT(one.contacts.size(), 30u);  // a stirred pile; thousands of collisions on the way
-    expect_bitwise_equal(one, two);
+    for (const int threads : {2, 3}) {
+      SCOPED_TRACE(threads);
+      expect_bitwise_equal(one, flow(start, short_flow(start, threads)));
+    }
   }
 }
 

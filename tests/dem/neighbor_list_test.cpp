@@ -151,14 +151,23 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{4.0, 4.0, 4.0, 0.4, 60},        // two cells: no double counting
                       Case{10.0, 6.0, 30.0, 1.0, 500}));   // dilute, tall, wide skin
 
-TEST(MortonOrder, IsAPermutationAndGroupsNeighbours) {
+TEST(LayeredMortonOrder, IsAPermutationOfLayersBottomFirstThatGroupsNeighbours) {
   const PeriodicBox box{20.0, 20.0};
+  const double cell = 1.55;
   const Configuration c = random_configuration(7, 2000, box, 20.0, 0.0);
   std::vector<std::int32_t> id(c.position.size());
   for (std::size_t k = 0; k < id.size(); ++k) id[k] = static_cast<std::int32_t>(k);
-  std::vector<std::int32_t> order = morton_order(c.position, id, box, 1.55);
+  std::vector<std::int32_t> order = layered_morton_order(c.position, id, box, cell);
+  // Layers: the cell row in y (counted from the lowest particle) never decreases along the
+  // order, so that a contiguous block of particles is a horizontal slab.
+  double y_low = c.position[0].y();
+  for (const auto& x : c.position) y_low = std::min(y_low, x.y());
+  const auto layer = [&](std::int32_t k) { return std::floor((c.position[k].y() - y_low) / cell); };
+  for (std::size_t k = 1; k < order.size(); ++k) {
+    ASSERT_LE(layer(order[k - 1]), layer(order[k])) << "at " << k;
+  }
   // Locality: consecutive particles along the curve are much closer on average than random
-  // pairs (mean separation ~ box / 2); 4 d is far above the Z-curve's typical step of a cell.
+  // pairs (mean separation ~ box / 2); 4 d is far above the curve's typical step of a cell.
   double step_sum = 0.0;
   for (std::size_t k = 1; k < order.size(); ++k) {
     step_sum += (c.position[order[k]] - c.position[order[k - 1]]).norm();
