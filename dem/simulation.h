@@ -13,13 +13,14 @@
 // The damping force sees the half-step velocities (as in LIGGGHTS). Every particle's sum runs
 // over its pairs in one fixed order for any split into blocks (dem/force_kernel.h), so the
 // trajectory is independent of the thread count. A rebuild wraps positions into the box,
-// reorders particles along a Morton curve and carries the tangential springs over by particle id.
+// reorders particles in layers along a Morton curve and carries the tangential springs over by
+// particle id. The threads' blocks of rows follow their measured speed (dem/row_balance.h).
 //
 // advance() runs all its steps in one parallel region: per step two barriers (after the pair
 // pass and after the gather, which also does the next step's kick and drift with the same
 // operations, so that chunking advance() changes no bit). The barriers (dem/step_barrier.h)
-// spin for about 10 microseconds and then sleep: a thread whose partner is descheduled on a
-// loaded host does not burn its CPU waiting.
+// spin for a time adapted to the recent waits and then sleep: a thread whose partner is
+// descheduled on a loaded host does not burn its CPU waiting.
 #pragma once
 
 #include <Eigen/Core>

@@ -2,7 +2,7 @@
 // checkpoint holds. Restoring it reproduces the continuation bit for bit (docs/dem.md).
 //
 // Particles are stored in the engine's working order, which changes at neighbour-list rebuilds
-// (a Morton ordering for memory locality); `id` is each particle's stable identity 0..N-1.
+// (horizontal layers, each along a Morton curve: dem/neighbor_list.h); `id` is each particle's stable identity 0..N-1.
 // Geometry: x periodic in [0, box_x), z periodic in [0, box_z), y up, base sphere centres at
 // y = 0 (dem/frame.h). Between rebuilds a position may lie up to skin/2 outside the box.
 #pragma once
