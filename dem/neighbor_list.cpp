@@ -124,13 +124,13 @@ float round_down(double value) {
 
 /// A flowing pair found by the cell search: its surface gap, partner and image.
 struct ListedPair {
-  double gap;
+  double gap;  // the squared centre distance during the search, then the surface gap
   std::int32_t partner;
   std::uint8_t image;
 };
 
 /// Appends a row in descending gap, ties by partner (the image is unique per partner).
-void append_row_by_gap(std::vector<ListedPair>& row, NeighborList& list) {
+void append_row_by_gap(std::span<ListedPair> row, NeighborList& list) {
   std::sort(row.begin(), row.end(), [](const ListedPair& a, const ListedPair& b) {
     return a.gap != b.gap ? a.gap > b.gap : a.partner < b.partner;
   });
@@ -139,7 +139,6 @@ void append_row_by_gap(std::vector<ListedPair>& row, NeighborList& list) {
     list.image.push_back(pair.image);
     list.gap.push_back(round_down(pair.gap));
   }
-  row.clear();
 }
 
 void build_pairs(std::span<const Eigen::Vector3d> position, std::span<const double> radius,
@@ -151,33 +150,60 @@ void build_pairs(std::span<const Eigen::Vector3d> position, std::span<const doub
   std::vector<ListedPair> row;
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d& p = position[i];
+    const auto self = static_cast<std::int32_t>(i);
     std::array<int, 3> xs{}, zs{};
     const int count_x = periodic_stencil(grid.cell_x(p.x()), grid.n_x, xs);
     const int count_z = periodic_stencil(grid.cell_z(p.z()), grid.n_z, zs);
     const int c_y = grid.cell_y(p.y());
-    for (int y = std::max(0, c_y - 1); y <= std::min(grid.n_y - 1, c_y + 1); ++y) {
+    const int y_first = std::max(0, c_y - 1);
+    const int y_last = std::min(grid.n_y - 1, c_y + 1);
+    // Room for every candidate, so that the search below can write without a check.
+    std::size_t candidates = 0;
+    for (int y = y_first; y <= y_last; ++y) {
       for (int a = 0; a < count_z; ++a) {
         for (int b = 0; b < count_x; ++b) {
           const int cell = grid.index(xs[b], y, zs[a]);
-          for (int m = grid.start[cell]; m < grid.start[cell + 1]; ++m) {
+          candidates += static_cast<std::size_t>(grid.start[cell + 1] - grid.start[cell]);
+        }
+      }
+    }
+    if (row.size() < candidates) row.resize(candidates);
+    std::size_t count = 0;
+    for (int y = y_first; y <= y_last; ++y) {
+      for (int a = 0; a < count_z; ++a) {
+        for (int b = 0; b < count_x; ++b) {
+          const int cell = grid.index(xs[b], y, zs[a]);
+          // A cell's members are in ascending index: only those after i are i's partners.
+          std::int32_t m = grid.start[cell];
+          const std::int32_t end = grid.start[cell + 1];
+          if (m == end || grid.member[end - 1] <= self) continue;
+          while (grid.member[m] <= self) ++m;
+          for (; m < end; ++m) {
             const std::int32_t j = grid.member[m];
-            if (j <= static_cast<std::int32_t>(i)) continue;
-            Eigen::Vector3d delta = p - position[j];
-            const int s_x = minimum_image(delta.x(), box.x);
-            const int s_z = minimum_image(delta.z(), box.z);
-            delta.x() += s_x * box.x;
-            delta.z() += s_z * box.z;
-            const double contact = radius[i] + radius[j];
-            const double reach = contact + geometry.skin;
-            const double distance_sq = delta.squaredNorm();
-            if (distance_sq < reach * reach) {
-              row.push_back({std::sqrt(distance_sq) - contact, j, ImageShifts::code(s_x, s_z)});
-            }
+            // Scalars, not an Eigen vector: GCC spills a partly written vector to the stack
+            // and reloads it whole, a failed store forwarding that tripled this loop's time.
+            const Eigen::Vector3d& q = position[j];
+            const double d_y = p.y() - q.y();
+            double d_x = p.x() - q.x();
+            double d_z = p.z() - q.z();
+            const int s_x = minimum_image(d_x, box.x);
+            const int s_z = minimum_image(d_z, box.z);
+            d_x += s_x * box.x;
+            d_z += s_z * box.z;
+            const double reach = radius[i] + radius[j] + geometry.skin;
+            // Written at the row's end, kept only if near: whether a candidate is near is
+            // close to a coin toss, and a mispredicted branch costs more than the store.
+            const double distance_sq = d_x * d_x + d_y * d_y + d_z * d_z;
+            row[count] = {distance_sq, j, ImageShifts::code(s_x, s_z)};
+            count += distance_sq < reach * reach ? 1 : 0;
           }
         }
       }
     }
-    append_row_by_gap(row, list);
+    for (std::size_t c = 0; c < count; ++c) {  // squared distance -> surface gap
+      row[c].gap = std::sqrt(row[c].gap) - (radius[i] + radius[row[c].partner]);
+    }
+    append_row_by_gap(std::span(row.data(), count), list);
     list.row_start[i + 1] = static_cast<std::int32_t>(list.partner.size());
   }
 

@@ -80,7 +80,7 @@ Simulation::Simulation(State state, int threads, const InstabilityLimits& limits
   import_contacts(contacts);
 }
 
-void Simulation::reorder() {
+std::vector<std::int32_t> Simulation::reorder() {
   Particles& p = state_.particles;
   const PeriodicBox box{state_.scene.box_x, state_.scene.box_z};
   for (auto& x : p.position) {
@@ -98,6 +98,7 @@ void Simulation::reorder() {
   permute(p.radius, order);
   permute(p.mass, order);
   state_.list_reference_position = p.position;
+  return order;
 }
 
 void Simulation::build_list() {
@@ -116,12 +117,72 @@ void Simulation::build_list() {
 
 void Simulation::rebuild() {
   unpack();
-  const std::vector<Contact> contacts = export_contacts();
-  reorder();
+  const ContactHistory before{std::move(list_),        std::move(pair_),
+                              std::move(touching_),    std::move(base_spring_),
+                              std::move(base_force_),  std::move(base_touching_)};
+  const std::vector<std::int32_t> order = reorder();
   build_list();
-  import_contacts(contacts);
+  clear_contacts();
+  carry_contacts(before, order);
   pack();
   ++state_.neighbor_rebuilds;
+}
+
+void Simulation::carry_contacts(const ContactHistory& before, std::span<const std::int32_t> order) {
+  const Particles& p = state_.particles;
+  const NeighborList& old = before.list;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const std::int32_t old_i = order[i];
+    for (std::int32_t k = list_.row_start[i]; k < list_.row_start[i + 1]; ++k) {
+      const std::int32_t j = list_.partner[k];
+      const std::int32_t old_j = order[j];
+      // The pair's old record is in the row of its lower old index, as the force on that one.
+      const bool same_side = old_i < old_j;
+      const std::int32_t row = same_side ? old_i : old_j;
+      const std::int32_t partner = same_side ? old_j : old_i;
+      for (std::int32_t o = old.row_start[row]; o < old.row_start[row + 1]; ++o) {
+        if (old.partner[o] != partner) continue;
+        if (before.touching[o]) {
+          const kernels::PairRecord& record = before.pair[o];
+          adopt_pair_contact(i, k, same_side ? record.spring : -record.spring,
+                             same_side ? record.force : -record.force);
+        }
+        break;
+      }
+    }
+    for (std::int32_t k = list_.base_start[i]; k < list_.base_start[i + 1]; ++k) {
+      for (std::int32_t o = old.base_start[old_i]; o < old.base_start[old_i + 1]; ++o) {
+        if (old.base_partner[o] != list_.base_partner[k]) continue;
+        if (before.base_touching[o]) {
+          adopt_base_contact(i, k, before.base_spring[o], before.base_force[o]);
+        }
+        break;
+      }
+    }
+  }
+}
+
+void Simulation::adopt_pair_contact(std::size_t i, std::int32_t k, const Eigen::Vector3d& spring,
+                                    const Eigen::Vector3d& force) {
+  const Particles& p = state_.particles;
+  const std::int32_t j = list_.partner[k];
+  // The lever arm and rolling torque are recomputed at the next step before any use.
+  touching_[k] = 1;
+  pair_[k] = kernels::PairRecord{spring, force};
+  const Eigen::Vector3d branch = p.position[i] - p.position[j] + shifts_[list_.image[k]];
+  max_overlap_ = std::max(max_overlap_, p.radius[i] + p.radius[j] - branch.norm());
+}
+
+void Simulation::adopt_base_contact(std::size_t i, std::int32_t k, const Eigen::Vector3d& spring,
+                                    const Eigen::Vector3d& force) {
+  const Particles& p = state_.particles;
+  const std::int32_t b = list_.base_partner[k];
+  base_touching_[k] = 1;
+  base_spring_[k] = spring;
+  base_force_[k] = force;
+  const Eigen::Vector3d branch =
+      p.position[i] - state_.base_position[b] + shifts_[list_.base_image[k]];
+  max_overlap_ = std::max(max_overlap_, p.radius[i] + state_.base_radius - branch.norm());
 }
 
 void Simulation::pack() {
@@ -167,19 +228,24 @@ std::vector<Contact> Simulation::export_contacts() const {
   return contacts;
 }
 
-void Simulation::import_contacts(const std::vector<Contact>& contacts) {
-  const Particles& p = state_.particles;
+void Simulation::clear_contacts() {
   const std::size_t pairs = list_.pair_count();
   const std::size_t base_pairs = list_.base_pair_count();
+  const bool rolling = law_.params().rolling_friction > 0.0;
   pair_.assign(pairs, kernels::PairRecord{});
   cross_lever_.assign(pairs, Eigen::Vector3d::Zero());
-  sums_.reset(p.size(), law_.params().rolling_friction > 0.0);
-  rolling_.assign(law_.params().rolling_friction > 0.0 ? pairs : 0, Eigen::Vector3d::Zero());
+  sums_.reset(state_.particles.size(), rolling);
+  rolling_.assign(rolling ? pairs : 0, Eigen::Vector3d::Zero());
   touching_.assign(pairs, 0);
   base_spring_.assign(base_pairs, Eigen::Vector3d::Zero());
   base_force_.assign(base_pairs, Eigen::Vector3d::Zero());
   base_touching_.assign(base_pairs, 0);
   max_overlap_ = 0.0;
+}
+
+void Simulation::import_contacts(const std::vector<Contact>& contacts) {
+  const Particles& p = state_.particles;
+  clear_contacts();
   for (std::size_t i = 0; i < p.size(); ++i) {
     for (std::int32_t k = list_.row_start[i]; k < list_.row_start[i + 1]; ++k) {
       const std::int32_t j = list_.partner[k];
@@ -187,23 +253,12 @@ void Simulation::import_contacts(const std::vector<Contact>& contacts) {
       const Contact* stored = forward ? find_contact(contacts, p.id[i], p.id[j])
                                       : find_contact(contacts, p.id[j], p.id[i]);
       if (stored == nullptr) continue;
-      // The lever arm and rolling torque are recomputed at the next step before any use.
-      touching_[k] = 1;
-      pair_[k] = forward ? kernels::PairRecord{stored->spring, stored->force}
-                         : kernels::PairRecord{-stored->spring, -stored->force};
-      const Eigen::Vector3d branch = p.position[i] - p.position[j] + shifts_[list_.image[k]];
-      max_overlap_ = std::max(max_overlap_, p.radius[i] + p.radius[j] - branch.norm());
+      adopt_pair_contact(i, k, forward ? stored->spring : -stored->spring,
+                         forward ? stored->force : -stored->force);
     }
     for (std::int32_t k = list_.base_start[i]; k < list_.base_start[i + 1]; ++k) {
-      const std::int32_t b = list_.base_partner[k];
-      const Contact* stored = find_contact(contacts, p.id[i], -1 - b);
-      if (stored == nullptr) continue;
-      base_touching_[k] = 1;
-      base_spring_[k] = stored->spring;
-      base_force_[k] = stored->force;
-      const Eigen::Vector3d branch =
-          p.position[i] - state_.base_position[b] + shifts_[list_.base_image[k]];
-      max_overlap_ = std::max(max_overlap_, p.radius[i] + state_.base_radius - branch.norm());
+      const Contact* stored = find_contact(contacts, p.id[i], -1 - list_.base_partner[k]);
+      if (stored != nullptr) adopt_base_contact(i, k, stored->spring, stored->force);
     }
   }
 }

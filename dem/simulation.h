@@ -13,8 +13,8 @@
 // The damping force sees the half-step velocities (as in LIGGGHTS). Every particle's sum runs
 // over its pairs in one fixed order for any split into blocks (dem/force_kernel.h), so the
 // trajectory is independent of the thread count. A rebuild wraps positions into the box,
-// reorders particles in layers along a Morton curve and carries the tangential springs over by
-// particle id. The threads' blocks of rows follow their measured speed (dem/row_balance.h).
+// reorders particles in layers along a Morton curve and carries the tangential springs over
+// from the old list by the particles' old indices. The threads' blocks of rows follow their measured speed (dem/row_balance.h).
 //
 // advance() runs all its steps in one parallel region: per step two barriers (after the pair
 // pass and after the gather, which also does the next step's kick and drift with the same
@@ -26,6 +26,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "dem/contact/hertz_mindlin.h"
@@ -69,8 +70,30 @@ class Simulation {
   /// Copies the particles into the kernels' packed records, and back (advance() works on those).
   void pack();
   void unpack();
+  /// The contact records of a list, by list position: what a rebuild carries over.
+  struct ContactHistory {
+    NeighborList list;
+    std::vector<kernels::PairRecord> pair;
+    std::vector<std::uint8_t> touching;
+    std::vector<Eigen::Vector3d> base_spring;
+    std::vector<Eigen::Vector3d> base_force;
+    std::vector<std::uint8_t> base_touching;
+  };
+
   void build_list();
-  void reorder();
+  /// Wraps and reorders the particles; returns the permutation (new k holds old order[k]).
+  std::vector<std::int32_t> reorder();
+  /// Sizes the per-pair records to the current list, all without contact.
+  void clear_contacts();
+  /// The touching pairs of the list before a rebuild into the current one, matched by the
+  /// particles' old indices (a pair's old record sits in the row of its lower old index): no
+  /// search over all contacts, the same records as going through Contact by id.
+  void carry_contacts(const ContactHistory& before, std::span<const std::int32_t> order);
+  void adopt_pair_contact(std::size_t i, std::int32_t k, const Eigen::Vector3d& spring,
+                          const Eigen::Vector3d& force);
+  void adopt_base_contact(std::size_t i, std::int32_t k, const Eigen::Vector3d& spring,
+                          const Eigen::Vector3d& force);
+  /// Contacts by particle id, for a State (checkpoints), and back into the current list.
   std::vector<Contact> export_contacts() const;
   void import_contacts(const std::vector<Contact>& contacts);
   template <bool kRolling>
