@@ -18,7 +18,11 @@
 // it and all before it have not touched since that full pass, so their touching flags are 0
 // and skipping them changes nothing, not a bit (the sums skip only zero-force pairs that
 // contribute no addition). The full pass after each build and at construction makes the
-// imported touching flags, which belong to the positions before, exact.
+// imported touching flags, which belong to the positions before, exact. A second bound holds
+// as well, from the particles' relative motion (dem/relative_motion.h: a pair at build gap g
+// has closed at most spread + strain (g + r_i + r_j)), and a row ends at the smaller of the
+// two: once a list has lived through much mean flow, D_i + D is large but the relative motion
+// is not.
 // gather_particle takes a particle's sums, adds its cross pairs (rows before its block, in
 // descending order), its base contacts and gravity, then applies the closing half kick.
 //
@@ -38,6 +42,7 @@
 
 #include "dem/contact/hertz_mindlin.h"
 #include "dem/neighbor_list.h"
+#include "dem/relative_motion.h"
 
 namespace chuteflow::dem::kernels {
 
@@ -167,6 +172,7 @@ struct StepTally {
   std::int64_t large_overlaps = 0;   // contact evaluations above the warning overlap
   double max_kinetic_energy = 0.0;   // of one particle, translational
   double max_displacement_sq = 0.0;  // from the list's reference positions, after the drift
+  bool base_clearance_used = false;  // a particle moved as far as an unlisted base sphere was
   bool non_finite = false;
 
   void combine(const StepTally& other) {
@@ -174,6 +180,7 @@ struct StepTally {
     large_overlaps += other.large_overlaps;
     max_kinetic_energy = std::max(max_kinetic_energy, other.max_kinetic_energy);
     max_displacement_sq = std::max(max_displacement_sq, other.max_displacement_sq);
+    base_clearance_used = base_clearance_used || other.base_clearance_used;
     non_finite = non_finite || other.non_finite;
   }
 };
@@ -188,6 +195,9 @@ struct PairKernel {
   // per particle, D_i^2: the largest squared displacement since the list's build
   const double* moved_sq;
   double reach;  // D + a rounding margin; infinite for a pass over every entry
+  // the gap beyond which no pair can have touched by the relative motion (dem/relative_motion.h)
+  // since the last pass over every entry, + a margin; infinite for that pass
+  double relative_reach;
   PairRecord* pair;
   Eigen::Vector3d* cross_lever;  // per pair, n x F, written for cross pairs only
   Eigen::Vector3d* rolling;  // per pair, rolling torque on i (kRolling only)
@@ -204,6 +214,9 @@ struct GatherKernel {
   MotionRecord* motion;
   const Eigen::Vector3d* reference;  // positions the list was built at
   double* moved_sq;                  // per particle, the largest squared displacement from there
+  const std::int32_t* height_bin;    // per particle, its DisplacementBins bin at the build
+  // per particle, the squared displacement at which it may meet a base sphere not listed
+  const double* base_clearance_sq;
   Eigen::Vector3d* f;
   Eigen::Vector3d* t;
   const double* inverse_mass;
@@ -274,9 +287,10 @@ inline void flush_batch(const PairKernel& kernel, ContactBatch& batch, RowBlock 
   batch.count = 0;
 }
 
-/// D_i + D + margin: entries of row i with a build-time gap at or beyond it cannot touch.
+/// Entries of row i with a build-time gap at or beyond this cannot touch: D_i + D (+ margin)
+/// by the absolute displacements, or the bound of the relative motion, whichever is smaller.
 inline double row_bound(const PairKernel& kernel, std::int64_t i) {
-  return std::sqrt(kernel.moved_sq[i]) + kernel.reach;
+  return std::min(std::sqrt(kernel.moved_sq[i]) + kernel.reach, kernel.relative_reach);
 }
 
 /// How far ahead of the touch test (in list entries) pair_rows prefetches the pair records.
@@ -415,17 +429,22 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
 }
 
 /// The opening half kick and the drift of a step, v += dt/2 F/m, w += dt/2 T/I, x += dt v, and
-/// the displacement since the list was built (the particle's running maximum and the tally's).
-inline void kick_drift(const GatherKernel& kernel, std::int64_t i, StepTally& tally) {
+/// the displacement since the list was built (the particle's running maximum, the tally's, the
+/// thread's bins of displacements).
+inline void kick_drift(const GatherKernel& kernel, std::int64_t i, StepTally& tally,
+                       DisplacementBins& bins) {
   const double half_dt = 0.5 * kernel.dt;
   MotionRecord& motion = kernel.motion[i];
   Eigen::Vector3d& x = kernel.sphere[i].position;
   motion.velocity += (half_dt * kernel.inverse_mass[i]) * kernel.f[i];
   motion.spin += (half_dt * motion.inverse_inertia) * kernel.t[i];
   x += kernel.dt * motion.velocity;
-  const double moved_sq = (x - kernel.reference[i]).squaredNorm();
+  const Eigen::Vector3d moved = x - kernel.reference[i];
+  const double moved_sq = moved.squaredNorm();
   kernel.moved_sq[i] = std::max(kernel.moved_sq[i], moved_sq);
   tally.max_displacement_sq = std::max(tally.max_displacement_sq, moved_sq);
+  tally.base_clearance_used = tally.base_clearance_used || moved_sq >= kernel.base_clearance_sq[i];
+  bins.add(kernel.height_bin[i], moved);
 }
 
 /// Particle i of the block: its sums (emptied for the next step), the cross pairs from rows
@@ -434,7 +453,7 @@ inline void kick_drift(const GatherKernel& kernel, std::int64_t i, StepTally& ta
 template <bool kRolling>
 [[gnu::flatten]] inline void gather_particle(const GatherKernel& kernel, RowBlock block,
                                              std::int64_t i, bool open_next_step,
-                                             StepTally& tally) {
+                                             StepTally& tally, DisplacementBins& bins) {
   ContactSums& sums = *kernel.sums;
   Eigen::Vector3d force = sums.sum[i].force;
   Eigen::Vector3d lever_sum = sums.sum[i].lever;
@@ -509,7 +528,7 @@ template <bool kRolling>
   tally.max_kinetic_energy = std::max(tally.max_kinetic_energy, 0.5 * m_i * speed_sq);
   // The next step's opening kick and drift, the same operations as kick_drift's: the particle
   // is not read by any other gather, and the next pair pass waits for all of them.
-  if (open_next_step) kick_drift(kernel, i, tally);
+  if (open_next_step) kick_drift(kernel, i, tally, bins);
 }
 
 }  // namespace chuteflow::dem::kernels

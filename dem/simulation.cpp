@@ -15,6 +15,7 @@
 
 #include "dem/errors.h"
 #include "dem/force_kernel.h"
+#include "dem/relative_motion.h"
 #include "dem/row_balance.h"
 #include "dem/step_barrier.h"
 #include "dem/time_step.h"
@@ -113,6 +114,40 @@ void Simulation::build_list() {
   // The touching flags imported next belong to earlier positions: the next pass sees every entry.
   moved_sq_.assign(n, 0.0);
   moved_max_sq_ = kInfinity;
+  bin_by_height();
+}
+
+void Simulation::bin_by_height() {
+  const Particles& p = state_.particles;
+  const std::vector<Eigen::Vector3d>& at_build = state_.list_reference_position;
+  const std::size_t n = p.size();
+  double y_low = 0.0, y_high = 0.0, max_radius = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    y_low = i == 0 ? at_build[i].y() : std::min(y_low, at_build[i].y());
+    y_high = i == 0 ? at_build[i].y() : std::max(y_high, at_build[i].y());
+    max_radius = std::max(max_radius, p.radius[i]);
+  }
+  max_contact_ = 2.0 * max_radius;
+  // A grain thrown far up must not make the bins many: above the cap all share the top bin,
+  // which keeps the bins 1-Lipschitz in height, as the bound needs.
+  constexpr double kMaxBins = 1 << 16;
+  const double width = DisplacementBins::kWidth;
+  height_bins_ = static_cast<std::size_t>(std::min(kMaxBins, std::floor((y_high - y_low) / width) + 1));
+  height_bin_.resize(n);
+  base_clearance_sq_.resize(n);
+  const double skin = state_.scene.neighbor.skin;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double bin = std::floor((at_build[i].y() - y_low) / width);
+    height_bin_[i] = static_cast<std::int32_t>(std::min(bin, static_cast<double>(height_bins_ - 1)));
+    // Every base sphere not listed for i was at least this much farther than contact: the
+    // skin, or i's height above the base spheres' centres less the contact distance.
+    const double clearance =
+        state_.base_position.empty()
+            ? kInfinity
+            : std::max(skin, std::fabs(at_build[i].y()) - p.radius[i] - state_.base_radius) -
+                  kReachMargin;
+    base_clearance_sq_[i] = clearance * clearance;
+  }
 }
 
 void Simulation::rebuild() {
@@ -300,6 +335,7 @@ kernels::PairKernel Simulation::pair_kernel() {
           list_.gap.data(),
           moved_sq_.data(),
           kInfinity,
+          kInfinity,
           pair_.data(),
           cross_lever_.data(),
           rolling_.data(),
@@ -317,6 +353,8 @@ kernels::GatherKernel Simulation::gather_kernel() {
           motion_.data(),
           state_.list_reference_position.data(),
           moved_sq_.data(),
+          height_bin_.data(),
+          base_clearance_sq_.data(),
           p.force.data(),
           p.torque.data(),
           inverse_mass_.data(),
@@ -348,6 +386,7 @@ namespace {
 /// A thread's share of the step, on its own cache line.
 struct alignas(64) TallyShare {
   kernels::StepTally tally;
+  DisplacementBins bins;      // of the thread's particles at the last drift
   double busy_seconds = 0.0;  // in the pair pass and the gather, since the start of advance()
 };
 
@@ -359,6 +398,18 @@ kernels::StepTally combine(const std::vector<TallyShare>& shares, int team) {
   kernels::StepTally total;
   for (int t = 0; t < team; ++t) total.combine(shares[t].tally);
   return total;
+}
+
+/// The relative motion of all particles at the last drift; `all` is the thread's scratch.
+RelativeMotion relative_motion(const std::vector<TallyShare>& shares, int team,
+                               DisplacementBins& all) {
+  all = shares[0].bins;
+  for (int t = 1; t < team; ++t) all.combine(shares[t].bins);
+  return all.motion(kReachMargin);
+}
+
+RelativeMotion running_max(const RelativeMotion& a, const RelativeMotion& b) {
+  return {std::max(a.spread, b.spread), std::max(a.strain, b.strain)};
 }
 
 }  // namespace
@@ -378,6 +429,10 @@ void Simulation::run(std::int64_t steps) {
   // while the list has had no such pass. Read at the start, written back by thread 0.
   const double opening_reach_sq = moved_max_sq_;
   double closing_reach_sq = opening_reach_sq;
+  // The same for the relative motion (dem/relative_motion.h).
+  const RelativeMotion opening_reach_motion = moved_max_motion_;
+  RelativeMotion closing_reach_motion = opening_reach_motion;
+  const double skin = state_.scene.neighbor.skin;
   pack();
 #pragma omp parallel num_threads(threads_)
   {
@@ -396,17 +451,31 @@ void Simulation::run(std::int64_t steps) {
     {
       const kernels::GatherKernel kernel = gather_kernel();
       kernels::StepTally opening;
-      for (std::int64_t i = own_first; i < own_last; ++i) kernels::kick_drift(kernel, i, opening);
+      DisplacementBins& bins = shares[thread].bins;
+      bins.reset(height_bins_);
+      for (std::int64_t i = own_first; i < own_last; ++i) {
+        kernels::kick_drift(kernel, i, opening, bins);
+      }
       shares[thread].tally = opening;
     }
     sync->arrive_and_wait(spin);
     kernels::StepTally total = combine(shares, team);
+    DisplacementBins all_bins;
+    RelativeMotion motion = relative_motion(shares, team, all_bins);
     std::int64_t large_overlaps = 0;
     double reach_sq = opening_reach_sq;  // every thread computes the same values
+    RelativeMotion reach_motion = opening_reach_motion;
     for (std::int64_t s = 0; s < steps; ++s) {
       // The largest displacement now: that of the last drift, or none right after a build.
       double now_sq = total.max_displacement_sq;
-      if (now_sq > half_skin * half_skin) {
+      RelativeMotion now_motion = motion;
+      // The list is complete while no particle has moved skin / 2, or else while no particle
+      // has moved as far as an unlisted base sphere was and the relative motion cannot have
+      // closed an unlisted pair's gap.
+      const bool may_be_incomplete =
+          now_sq > half_skin * half_skin &&
+          (total.base_clearance_used || now_motion.may_have_missed_a_pair(skin, max_contact_));
+      if (may_be_incomplete) {
         if (thread == 0) {
           try {
             rebuild();
@@ -418,36 +487,48 @@ void Simulation::run(std::int64_t steps) {
         if (rebuild_error) break;
         reach_sq = kInfinity;  // the imported touching flags are of the positions before
         now_sq = 0.0;
+        now_motion = RelativeMotion{};
       }
       // D of this pass (dem/force_kernel.h): the largest displacement of any particle at the
       // passes since the last full one, this one included (monotone, so every pair that
       // touched at one of them is still within the bound); a full pass after each build.
       const bool full_pass = std::isinf(reach_sq);
-      if (!full_pass) reach_sq = std::max(reach_sq, now_sq);
+      if (!full_pass) {
+        reach_sq = std::max(reach_sq, now_sq);
+        reach_motion = running_max(reach_motion, now_motion);
+      }
       const auto pass_from = std::chrono::steady_clock::now();
       kernels::StepTally tally;
       kernels::PairKernel pairs = pair_kernel();
       pairs.reach = std::sqrt(reach_sq) + kReachMargin;  // infinite for a full pass
+      pairs.relative_reach =
+          full_pass ? kInfinity : reach_motion.reach(max_contact_) + kReachMargin;
       const kernels::RowBlock block = balance.block(list_.row_start, thread);
       if constexpr (kRolling) {
         kernels::pair_rows_rolling(pairs, block, tally);
       } else {
         kernels::pair_rows(pairs, block, batch, tally);
       }
-      if (full_pass) reach_sq = now_sq;  // its touching flags are exact: D counts from here
+      if (full_pass) {  // its touching flags are exact: the maxima count from here
+        reach_sq = now_sq;
+        reach_motion = now_motion;
+      }
       double busy_seconds = seconds_since(pass_from);
       sync->arrive_and_wait(spin);
       const auto gather_from = std::chrono::steady_clock::now();
       const kernels::GatherKernel gather = gather_kernel();
       const bool open_next_step = s + 1 < steps;
+      DisplacementBins& bins = shares[thread].bins;
+      bins.reset(height_bins_);
       for (std::int64_t i = block.first; i < block.last; ++i) {
-        kernels::gather_particle<kRolling>(gather, block, i, open_next_step, tally);
+        kernels::gather_particle<kRolling>(gather, block, i, open_next_step, tally, bins);
       }
       shares[thread].tally = tally;
       busy_seconds += seconds_since(gather_from);
       shares[thread].busy_seconds += busy_seconds;
       sync->arrive_and_wait(spin);
       total = combine(shares, team);  // every thread the same, so all take the same branches
+      motion = relative_motion(shares, team, all_bins);
       if ((state_.step + s + 1) % RowBalance::kInterval == 0) {
         // Every thread updates its own copy from the same times, so all copies agree (a time
         // is written again only after the next barrier, which every reader passes first).
@@ -463,6 +544,7 @@ void Simulation::run(std::int64_t steps) {
         last = total;
         warnings = large_overlaps;
         closing_reach_sq = reach_sq;
+        closing_reach_motion = reach_motion;
       }
       if (unstable(total)) break;
     }
@@ -470,6 +552,7 @@ void Simulation::run(std::int64_t steps) {
   }
   if (rebuild_error) std::rethrow_exception(rebuild_error);
   moved_max_sq_ = closing_reach_sq;
+  moved_max_motion_ = closing_reach_motion;
   unpack();
   state_.step += done;
   state_.large_overlap_warnings += warnings;

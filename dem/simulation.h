@@ -32,6 +32,7 @@
 #include "dem/contact/hertz_mindlin.h"
 #include "dem/force_kernel.h"
 #include "dem/neighbor_list.h"
+#include "dem/relative_motion.h"
 #include "dem/row_balance.h"
 #include "dem/scene.h"
 #include "dem/state.h"
@@ -81,6 +82,8 @@ class Simulation {
   };
 
   void build_list();
+  /// Each particle's height bin and base clearance at the build (dem/relative_motion.h).
+  void bin_by_height();
   /// Wraps and reorders the particles; returns the permutation (new k holds old order[k]).
   std::vector<std::int32_t> reorder();
   /// Sizes the per-pair records to the current list, all without contact.
@@ -124,6 +127,14 @@ class Simulation {
   // over every entry, infinite until that pass has happened for the current list.
   std::vector<double> moved_sq_;
   double moved_max_sq_ = 0.0;
+  // The same bound by the relative motion (dem/relative_motion.h), its largest values since that
+  // pass, and what it needs per particle from the build: the height bin and the squared
+  // displacement at which an unlisted base sphere may be met; 2 r_max.
+  RelativeMotion moved_max_motion_;
+  std::vector<std::int32_t> height_bin_;
+  std::vector<double> base_clearance_sq_;
+  std::size_t height_bins_ = 1;
+  double max_contact_ = 0.0;
   kernels::ContactSums sums_;
   RowBalance balance_;  // the threads' split of the rows, kept across advance() calls
   std::vector<Eigen::Vector3d> base_spring_;

@@ -10,8 +10,10 @@ namespace chuteflow::dem {
 //        that cannot touch): contact forces summed in another order, other rounding.
 // dem.5: particles ordered in horizontal layers (each along a Morton curve in x and z) instead
 //        of one 3D Morton curve: other list order, other rounding.
+// dem.6: the list is rebuilt by the particles' relative motion (dem/relative_motion.h), not
+//        at every skin / 2 of absolute motion: other rebuild steps, other rounding.
 std::string_view engine_version() {
-  return CHUTEFLOW_VERSION "+dem.5";
+  return CHUTEFLOW_VERSION "+dem.6";
 }
 
 }  // namespace chuteflow::dem

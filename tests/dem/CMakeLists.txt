@@ -7,6 +7,7 @@ chuteflow_add_test(dem_engine_test
     integrator_test.cpp
     determinism_test.cpp
     early_exit_test.cpp
+    relative_motion_test.cpp
     row_balance_test.cpp
     batch_law_test.cpp
     serialization_test.cpp

@@ -5,44 +5,15 @@
 // and watch contacts that form late in a list's life.
 #include <gtest/gtest.h>
 
-#include <cmath>
-
 #include "dem/simulation.h"
 #include "tests/dem/scenes.h"
 
 namespace chuteflow::dem {
 namespace {
 
+using testing::brute_force_touching;
 using testing::make_state;
 using testing::Sphere;
-
-/// The touching pairs (flowing and base) at the particles' positions, by brute force, with the
-/// engine's arithmetic: branch x_i - x_j + minimum-image shift, |branch|^2 < (r_i + r_j)^2.
-std::size_t brute_force_touching(const State& state, const Particles& p) {
-  const double box_x = state.scene.box_x, box_z = state.scene.box_z;
-  const auto shift = [](double delta, double length) {
-    if (delta > 0.5 * length) return -1;
-    if (delta < -0.5 * length) return 1;
-    return 0;
-  };
-  const auto touches = [&](const Eigen::Vector3d& x_i, const Eigen::Vector3d& x_j, double r_sum) {
-    Eigen::Vector3d branch = x_i - x_j;
-    branch.x() += shift(branch.x(), box_x) * box_x;
-    if (std::fabs(branch.x()) >= r_sum) return false;  // exact: |b|^2 >= b_x^2 in floats too
-    branch.z() += shift(branch.z(), box_z) * box_z;
-    return branch.squaredNorm() < r_sum * r_sum;
-  };
-  std::size_t count = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    for (std::size_t j = i + 1; j < p.size(); ++j) {
-      count += touches(p.position[i], p.position[j], p.radius[i] + p.radius[j]) ? 1 : 0;
-    }
-    for (const Eigen::Vector3d& base : state.base_position) {
-      count += touches(p.position[i], base, p.radius[i] + state.base_radius) ? 1 : 0;
-    }
-  }
-  return count;
-}
 
 /// A granular gas collapsing into a pile, with contacts forming at every step: 200 particles
 /// stirred with velocities of order 1 on a 6 d base. A 0.5 d skin keeps each list for hundreds
