@@ -447,6 +447,14 @@ inline void kick_drift(const GatherKernel& kernel, std::int64_t i, StepTally& ta
   bins.add(kernel.height_bin[i], moved);
 }
 
+/// Whether particle i of the block is a partner in rows before the block: their pair pass reads
+/// it and may leave it cross pairs, so its gather waits for that pass.
+inline bool listed_before_block(const GatherKernel& kernel, RowBlock block, std::int64_t i) {
+  const std::int32_t first = kernel.incoming_start[i];
+  return first < kernel.incoming_start[i + 1] &&
+         kernel.incoming_slot[first] < kernel.row_start[block.first];
+}
+
 /// Particle i of the block: its sums (emptied for the next step), the cross pairs from rows
 /// before the block in descending list position, its base contacts and gravity; then the
 /// closing kick.
@@ -468,7 +476,7 @@ template <bool kRolling>
   const std::int32_t block_first_pair = kernel.row_start[block.first];
   const std::int32_t incoming_first = kernel.incoming_start[i];
   const std::int32_t incoming_last = kernel.incoming_start[i + 1];
-  if (incoming_first < incoming_last && kernel.incoming_slot[incoming_first] < block_first_pair) {
+  if (listed_before_block(kernel, block, i)) {
     for (std::int32_t s = incoming_last - 1; s >= incoming_first; --s) {
       const std::int32_t k = kernel.incoming_slot[s];
       if (k >= block_first_pair || !kernel.touching[k]) continue;

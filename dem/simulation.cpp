@@ -387,26 +387,40 @@ namespace {
 struct alignas(64) TallyShare {
   kernels::StepTally tally;
   DisplacementBins bins;      // of the thread's particles at the last drift
-  double busy_seconds = 0.0;  // in the pair pass and the gather, since the start of advance()
+  double busy_seconds = 0.0;  // in the pair passes and gathers since the start of advance()
 };
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-kernels::StepTally combine(const std::vector<TallyShare>& shares, int team) {
-  kernels::StepTally total;
-  for (int t = 0; t < team; ++t) total.combine(shares[t].tally);
-  return total;
-}
+/// The threads' shares of a step, twice: a step's gather writes one while threads that are
+/// behind may still read the other, the previous step's (no barrier between a thread's gather
+/// and the next step's, see PassProgress).
+class TallyShares {
+ public:
+  explicit TallyShares(int threads) : threads_(threads), share_(2 * static_cast<std::size_t>(threads)) {}
+  /// The shares written by the gather of step s (0-based; the opening kick and drift: s = -1).
+  TallyShare& of_step(std::int64_t s, int thread) {
+    return share_[static_cast<std::size_t>((s + 1) % 2 * threads_ + thread)];
+  }
 
-/// The relative motion of all particles at the last drift; `all` is the thread's scratch.
-RelativeMotion relative_motion(const std::vector<TallyShare>& shares, int team,
-                               DisplacementBins& all) {
-  all = shares[0].bins;
-  for (int t = 1; t < team; ++t) all.combine(shares[t].bins);
-  return all.motion(kReachMargin);
-}
+  kernels::StepTally total(std::int64_t s, int team) {
+    kernels::StepTally sum;
+    for (int t = 0; t < team; ++t) sum.combine(of_step(s, t).tally);
+    return sum;
+  }
+  /// The relative motion of all particles at that drift; `all` is the thread's scratch.
+  RelativeMotion relative_motion(std::int64_t s, int team, DisplacementBins& all) {
+    all = of_step(s, 0).bins;
+    for (int t = 1; t < team; ++t) all.combine(of_step(s, t).bins);
+    return all.motion(kReachMargin);
+  }
+
+ private:
+  std::int64_t threads_;
+  std::vector<TallyShare> share_;
+};
 
 RelativeMotion running_max(const RelativeMotion& a, const RelativeMotion& b) {
   return {std::max(a.spread, b.spread), std::max(a.strain, b.strain)};
@@ -418,8 +432,9 @@ template <bool kRolling>
 void Simulation::run(std::int64_t steps) {
   const auto n = static_cast<std::int64_t>(state_.particles.size());
   const double half_skin = 0.5 * state_.scene.neighbor.skin;
-  std::vector<TallyShare> shares(static_cast<std::size_t>(threads_));
+  TallyShares shares(threads_);
   std::optional<StepBarrier> sync;
+  std::optional<PassProgress> passes;
   std::exception_ptr rebuild_error;
   // Written by thread 0 only: the steps done, the last step's tally, the large overlaps.
   std::int64_t done = 0;
@@ -439,29 +454,33 @@ void Simulation::run(std::int64_t steps) {
     const int thread = omp_get_thread_num();
     const int team = omp_get_num_threads();
 #pragma omp single
-    sync.emplace(team);
+    {
+      sync.emplace(team);
+      passes.emplace(team);
+    }
     RowBalance balance = balance_.team() == team ? balance_ : RowBalance(team);
     SpinBudget spin;
     // Every thread's busy time at the last update, and over the interval since.
     std::vector<double> busy_before(static_cast<std::size_t>(team), 0.0);
     std::vector<double> busy(static_cast<std::size_t>(team));
+    double busy_seconds = 0.0;  // this thread's
     const std::int64_t own_first = n * thread / team;
     const std::int64_t own_last = n * (thread + 1) / team;
     kernels::ContactBatch batch;
     {
       const kernels::GatherKernel kernel = gather_kernel();
       kernels::StepTally opening;
-      DisplacementBins& bins = shares[thread].bins;
+      DisplacementBins& bins = shares.of_step(-1, thread).bins;
       bins.reset(height_bins_);
       for (std::int64_t i = own_first; i < own_last; ++i) {
         kernels::kick_drift(kernel, i, opening, bins);
       }
-      shares[thread].tally = opening;
+      shares.of_step(-1, thread).tally = opening;
     }
     sync->arrive_and_wait(spin);
-    kernels::StepTally total = combine(shares, team);
+    kernels::StepTally total = shares.total(-1, team);
     DisplacementBins all_bins;
-    RelativeMotion motion = relative_motion(shares, team, all_bins);
+    RelativeMotion motion = shares.relative_motion(-1, team, all_bins);
     std::int64_t large_overlaps = 0;
     double reach_sq = opening_reach_sq;  // every thread computes the same values
     RelativeMotion reach_motion = opening_reach_motion;
@@ -513,28 +532,40 @@ void Simulation::run(std::int64_t steps) {
         reach_sq = now_sq;
         reach_motion = now_motion;
       }
-      double busy_seconds = seconds_since(pass_from);
-      sync->arrive_and_wait(spin);
-      const auto gather_from = std::chrono::steady_clock::now();
+      busy_seconds += seconds_since(pass_from);
+      // The gather drifts this block's particles and reads the cross pairs left by the blocks
+      // before it (later blocks never read this one). Particles that no earlier block lists go
+      // first, while those blocks may still be in their pass; the others once it is over.
+      passes->publish(thread, static_cast<std::uint64_t>(s + 1));
+      auto gather_from = std::chrono::steady_clock::now();
       const kernels::GatherKernel gather = gather_kernel();
       const bool open_next_step = s + 1 < steps;
-      DisplacementBins& bins = shares[thread].bins;
-      bins.reset(height_bins_);
+      TallyShare& share = shares.of_step(s, thread);
+      share.bins.reset(height_bins_);
       for (std::int64_t i = block.first; i < block.last; ++i) {
-        kernels::gather_particle<kRolling>(gather, block, i, open_next_step, tally, bins);
+        if (kernels::listed_before_block(gather, block, i)) continue;
+        kernels::gather_particle<kRolling>(gather, block, i, open_next_step, tally, share.bins);
       }
-      shares[thread].tally = tally;
       busy_seconds += seconds_since(gather_from);
-      shares[thread].busy_seconds += busy_seconds;
+      passes->wait_for_earlier(thread, static_cast<std::uint64_t>(s + 1), spin);
+      gather_from = std::chrono::steady_clock::now();
+      for (std::int64_t i = block.first; i < block.last; ++i) {
+        if (!kernels::listed_before_block(gather, block, i)) continue;
+        kernels::gather_particle<kRolling>(gather, block, i, open_next_step, tally, share.bins);
+      }
+      busy_seconds += seconds_since(gather_from);
+      share.tally = tally;
+      share.busy_seconds = busy_seconds;
       sync->arrive_and_wait(spin);
-      total = combine(shares, team);  // every thread the same, so all take the same branches
-      motion = relative_motion(shares, team, all_bins);
+      // Every thread the same, so all take the same branches.
+      total = shares.total(s, team);
+      motion = shares.relative_motion(s, team, all_bins);
       if ((state_.step + s + 1) % RowBalance::kInterval == 0) {
-        // Every thread updates its own copy from the same times, so all copies agree (a time
-        // is written again only after the next barrier, which every reader passes first).
+        // Every thread updates its own copy from the same times, so all copies agree.
         for (int t = 0; t < team; ++t) {
-          busy[t] = shares[t].busy_seconds - busy_before[t];
-          busy_before[t] = shares[t].busy_seconds;
+          const double seconds = shares.of_step(s, t).busy_seconds;
+          busy[t] = seconds - busy_before[t];
+          busy_before[t] = seconds;
         }
         balance.update(busy);
       }

@@ -14,13 +14,16 @@
 // over its pairs in one fixed order for any split into blocks (dem/force_kernel.h), so the
 // trajectory is independent of the thread count. A rebuild wraps positions into the box,
 // reorders particles in layers along a Morton curve and carries the tangential springs over
-// from the old list by the particles' old indices. The threads' blocks of rows follow their measured speed (dem/row_balance.h).
+// from the old list by the particles' old indices. The threads' blocks of rows follow their
+// measured speed (dem/row_balance.h).
 //
-// advance() runs all its steps in one parallel region: per step two barriers (after the pair
-// pass and after the gather, which also does the next step's kick and drift with the same
-// operations, so that chunking advance() changes no bit). The barriers (dem/step_barrier.h)
-// spin for a time adapted to the recent waits and then sleep: a thread whose partner is
-// descheduled on a loaded host does not burn its CPU waiting.
+// advance() runs all its steps in one parallel region with one barrier per step, after the
+// gather (which also does the next step's kick and drift with the same operations, so that
+// chunking advance() changes no bit). Between pass and gather a thread waits only for the
+// passes of the blocks before it, which read its particles and leave it cross pairs, and
+// only to gather the particles those blocks list; the first block never waits. The waits
+// (dem/step_barrier.h) spin for a time adapted to the recent ones and then sleep: a thread
+// whose partner is descheduled on a loaded host does not burn its CPU waiting.
 #pragma once
 
 #include <Eigen/Core>

@@ -1,4 +1,6 @@
-// The barrier the threads of one Simulation::advance() meet at, twice per step.
+// How the threads of one Simulation::advance() wait for each other: at a barrier once per step
+// (StepBarrier), and within a step for the pair passes of the threads before them
+// (PassProgress).
 //
 // A step's phases take a few hundred microseconds on the paper's scene, and a thread waits for
 // its partner from a few up to some tens of them (the host's noise, the split's slack). A
@@ -19,6 +21,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <vector>
 
 namespace chuteflow::dem {
 
@@ -72,6 +75,51 @@ class StepBarrier {
   const int team_;
   alignas(64) std::atomic<int> arrived_{0};
   alignas(64) std::atomic<std::uint32_t> phase_{0};
+  alignas(64) std::atomic<int> sleepers_{0};
+};
+
+/// Each thread's count of finished pair passes. A thread's gather needs only the passes of the
+/// threads before it (they read its particles and leave it their cross pairs), so it waits for
+/// those alone, and the first thread never waits mid-step.
+class PassProgress {
+ public:
+  explicit PassProgress(int team) : done_(static_cast<std::size_t>(team)) {}
+  PassProgress(const PassProgress&) = delete;
+  PassProgress& operator=(const PassProgress&) = delete;
+
+  /// Thread `thread` has finished `passes` pair passes (release: its records are visible).
+  void publish(int thread, std::uint64_t passes) {
+    done_[thread].passes.store(passes);  // seq_cst: against a waiter registering as sleeper
+    if (sleepers_.load() > 0) done_[thread].passes.notify_all();
+  }
+
+  /// Waits until every thread before `thread` has finished `passes` pair passes.
+  void wait_for_earlier(int thread, std::uint64_t passes, SpinBudget& budget) {
+    for (int earlier = 0; earlier < thread; ++earlier) {
+      std::atomic<std::uint64_t>& done = done_[earlier].passes;
+      if (reached(done, passes, budget)) continue;
+      const auto asleep = std::chrono::steady_clock::now();
+      sleepers_.fetch_add(1);
+      for (std::uint64_t seen = done.load(); seen < passes; seen = done.load()) done.wait(seen);
+      sleepers_.fetch_sub(1);
+      budget.after_sleep(std::chrono::steady_clock::now() - asleep);
+    }
+  }
+
+ private:
+  static bool reached(const std::atomic<std::uint64_t>& done, std::uint64_t passes,
+                      const SpinBudget& budget) {
+    for (int spin = 0; spin < budget.spins(); ++spin) {
+      if (done.load(std::memory_order_acquire) >= passes) return true;
+      __builtin_ia32_pause();
+    }
+    return false;
+  }
+
+  struct alignas(64) Count {
+    std::atomic<std::uint64_t> passes{0};
+  };
+  std::vector<Count> done_;
   alignas(64) std::atomic<int> sleepers_{0};
 };
 

@@ -9,6 +9,7 @@ chuteflow_add_test(dem_engine_test
     early_exit_test.cpp
     relative_motion_test.cpp
     row_balance_test.cpp
+    step_barrier_test.cpp
     batch_law_test.cpp
     serialization_test.cpp
     settle_test.cpp
