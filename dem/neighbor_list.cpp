@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <stdexcept>
 #include <utility>
 
 namespace chuteflow::dem {
@@ -130,25 +131,24 @@ struct ListedPair {
 };
 
 /// Appends a row in descending gap, ties by partner (the image is unique per partner).
-void append_row_by_gap(std::span<ListedPair> row, NeighborList& list) {
+void append_row_by_gap(std::span<ListedPair> row, ListRows& rows) {
   std::sort(row.begin(), row.end(), [](const ListedPair& a, const ListedPair& b) {
     return a.gap != b.gap ? a.gap > b.gap : a.partner < b.partner;
   });
   for (const ListedPair& pair : row) {
-    list.partner.push_back(pair.partner);
-    list.image.push_back(pair.image);
-    list.gap.push_back(round_down(pair.gap));
+    rows.partner.push_back(pair.partner);
+    rows.image.push_back(pair.image);
+    rows.gap.push_back(round_down(pair.gap));
   }
 }
 
-void build_pairs(std::span<const Eigen::Vector3d> position, std::span<const double> radius,
-                 const NeighborGeometry& geometry, double max_radius, NeighborList& list) {
-  const std::size_t n = position.size();
+/// Appends the rows of particles [first, last) to `rows`, each in descending gap.
+void append_rows(std::span<const Eigen::Vector3d> position, std::span<const double> radius,
+                 const NeighborGeometry& geometry, const CellGrid& grid, std::int64_t first,
+                 std::int64_t last, ListRows& rows) {
   const PeriodicBox box = geometry.box;
-  const CellGrid grid = bin_particles(position, box, 2.0 * max_radius + geometry.skin);
-  list.row_start.assign(n + 1, 0);
   std::vector<ListedPair> row;
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::int64_t i = first; i < last; ++i) {
     const Eigen::Vector3d& p = position[i];
     const auto self = static_cast<std::int32_t>(i);
     std::array<int, 3> xs{}, zs{};
@@ -203,10 +203,13 @@ void build_pairs(std::span<const Eigen::Vector3d> position, std::span<const doub
     for (std::size_t c = 0; c < count; ++c) {  // squared distance -> surface gap
       row[c].gap = std::sqrt(row[c].gap) - (radius[i] + radius[row[c].partner]);
     }
-    append_row_by_gap(std::span(row.data(), count), list);
-    list.row_start[i + 1] = static_cast<std::int32_t>(list.partner.size());
+    append_row_by_gap(std::span(row.data(), count), rows);
+    rows.length.push_back(static_cast<std::int32_t>(count));
   }
+}
 
+/// The incoming lists: for each particle, the list positions where it is the partner j.
+void build_incoming(std::size_t n, NeighborList& list) {
   list.incoming_start.assign(n + 1, 0);
   for (const std::int32_t j : list.partner) ++list.incoming_start[j + 1];
   std::partial_sum(list.incoming_start.begin(), list.incoming_start.end(),
@@ -266,15 +269,71 @@ ImageShifts::ImageShifts(PeriodicBox box) {
   }
 }
 
+struct NeighborListBuilder::Grid {
+  CellGrid cells;
+};
+
+NeighborListBuilder::NeighborListBuilder(std::span<const Eigen::Vector3d> position,
+                                         std::span<const double> radius,
+                                         const NeighborGeometry& geometry)
+    : position_(position),
+      radius_(radius),
+      geometry_(geometry),
+      max_radius_(radius.empty() ? 0.0 : *std::max_element(radius.begin(), radius.end())),
+      grid_(std::make_unique<const Grid>(
+          Grid{bin_particles(position, geometry.box, 2.0 * max_radius_ + geometry.skin)})) {}
+
+NeighborListBuilder::~NeighborListBuilder() = default;
+
+void NeighborListBuilder::build_rows(std::int64_t first, std::int64_t last,
+                                     ListRows& rows) const {
+  rows.first = first;
+  rows.last = last;
+  rows.length.clear();
+  rows.partner.clear();
+  rows.image.clear();
+  rows.gap.clear();
+  append_rows(position_, radius_, geometry_, grid_->cells, first, last, rows);
+}
+
+NeighborList NeighborListBuilder::assemble(std::span<const ListRows> ranges) const {
+  const std::size_t n = position_.size();
+  NeighborList list;
+  std::size_t pairs = 0;
+  for (const ListRows& rows : ranges) pairs += rows.partner.size();
+  list.partner.reserve(pairs);
+  list.image.reserve(pairs);
+  list.gap.reserve(pairs);
+  list.row_start.assign(n + 1, 0);
+  std::int64_t next = 0;
+  for (const ListRows& rows : ranges) {
+    if (rows.first != next || rows.last < rows.first ||
+        rows.length.size() != static_cast<std::size_t>(rows.last - rows.first)) {
+      throw std::logic_error("NeighborListBuilder: the ranges of rows do not tile the particles");
+    }
+    for (std::int64_t i = rows.first; i < rows.last; ++i) {
+      list.row_start[i + 1] = list.row_start[i] + rows.length[i - rows.first];
+    }
+    list.partner.insert(list.partner.end(), rows.partner.begin(), rows.partner.end());
+    list.image.insert(list.image.end(), rows.image.begin(), rows.image.end());
+    list.gap.insert(list.gap.end(), rows.gap.begin(), rows.gap.end());
+    next = rows.last;
+  }
+  if (next != static_cast<std::int64_t>(n)) {
+    throw std::logic_error("NeighborListBuilder: the ranges of rows do not cover the particles");
+  }
+  build_incoming(n, list);
+  build_base_pairs(position_, radius_, geometry_, max_radius_, list);
+  return list;
+}
+
 NeighborList build_neighbor_list(std::span<const Eigen::Vector3d> position,
                                  std::span<const double> radius,
                                  const NeighborGeometry& geometry) {
-  const double max_radius =
-      radius.empty() ? 0.0 : *std::max_element(radius.begin(), radius.end());
-  NeighborList list;
-  build_pairs(position, radius, geometry, max_radius, list);
-  build_base_pairs(position, radius, geometry, max_radius, list);
-  return list;
+  const NeighborListBuilder builder(position, radius, geometry);
+  ListRows rows;
+  builder.build_rows(0, static_cast<std::int64_t>(position.size()), rows);
+  return builder.assemble(std::span(&rows, 1));
 }
 
 std::vector<std::int32_t> layered_morton_order(std::span<const Eigen::Vector3d> position,

@@ -18,6 +18,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -67,6 +68,41 @@ struct NeighborGeometry {
   double skin = 0.5;
   std::span<const Eigen::Vector3d> base_position;
   double base_radius = 1.0;
+};
+
+/// The rows of particles [first, last), built by one thread (NeighborListBuilder).
+struct ListRows {
+  std::int64_t first = 0;
+  std::int64_t last = 0;
+  std::vector<std::int32_t> length;  // entries per row
+  std::vector<std::int32_t> partner;
+  std::vector<std::uint8_t> image;
+  std::vector<float> gap;
+};
+
+/// Builds the lists in ranges of rows that threads can share: the constructor bins the
+/// particles, build_rows() fills a range (concurrently for disjoint ranges), assemble() joins
+/// the ranges in order and adds the incoming and base lists. Any ranges that tile the particles
+/// give the same list, bit for bit. The spans must outlive the builder.
+class NeighborListBuilder {
+ public:
+  NeighborListBuilder(std::span<const Eigen::Vector3d> position, std::span<const double> radius,
+                      const NeighborGeometry& geometry);
+  ~NeighborListBuilder();
+  NeighborListBuilder(const NeighborListBuilder&) = delete;
+  NeighborListBuilder& operator=(const NeighborListBuilder&) = delete;
+
+  void build_rows(std::int64_t first, std::int64_t last, ListRows& rows) const;
+  /// Throws std::logic_error if the ranges do not tile 0..N in order.
+  NeighborList assemble(std::span<const ListRows> ranges) const;
+
+ private:
+  struct Grid;
+  std::span<const Eigen::Vector3d> position_;
+  std::span<const double> radius_;
+  NeighborGeometry geometry_;
+  double max_radius_;
+  std::unique_ptr<const Grid> grid_;
 };
 
 /// Builds the lists for these positions (periodic coordinates may lie slightly outside the box).

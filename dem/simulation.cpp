@@ -102,15 +102,22 @@ std::vector<std::int32_t> Simulation::reorder() {
   return order;
 }
 
+NeighborGeometry Simulation::list_geometry() const {
+  return {PeriodicBox{state_.scene.box_x, state_.scene.box_z}, state_.scene.neighbor.skin,
+          state_.base_position, state_.base_radius};
+}
+
 void Simulation::build_list() {
+  adopt_list(build_neighbor_list(state_.list_reference_position, state_.particles.radius,
+                                 list_geometry()));
+}
+
+void Simulation::adopt_list(NeighborList list) {
   const Particles& p = state_.particles;
   const std::size_t n = p.size();
   inverse_mass_.resize(n);
   for (std::size_t k = 0; k < n; ++k) inverse_mass_[k] = 1.0 / p.mass[k];
-  const NeighborGeometry geometry{PeriodicBox{state_.scene.box_x, state_.scene.box_z},
-                                  state_.scene.neighbor.skin, state_.base_position,
-                                  state_.base_radius};
-  list_ = build_neighbor_list(state_.list_reference_position, p.radius, geometry);
+  list_ = std::move(list);
   // The touching flags imported next belong to earlier positions: the next pass sees every entry.
   moved_sq_.assign(n, 0.0);
   moved_max_sq_ = kInfinity;
@@ -150,16 +157,30 @@ void Simulation::bin_by_height() {
   }
 }
 
-void Simulation::rebuild() {
+void Simulation::begin_rebuild(int team) {
   unpack();
-  const ContactHistory before{std::move(list_),        std::move(pair_),
-                              std::move(touching_),    std::move(base_spring_),
-                              std::move(base_force_),  std::move(base_touching_)};
-  const std::vector<std::int32_t> order = reorder();
-  build_list();
+  rebuild_ = std::make_unique<PendingRebuild>();
+  rebuild_->before = ContactHistory{std::move(list_),       std::move(pair_),
+                                    std::move(touching_),   std::move(base_spring_),
+                                    std::move(base_force_), std::move(base_touching_)};
+  rebuild_->rows.resize(static_cast<std::size_t>(team));
+  rebuild_->order = reorder();
+  rebuild_->builder.emplace(state_.list_reference_position, state_.particles.radius,
+                            list_geometry());
+}
+
+void Simulation::build_rows(int thread, int team) {
+  const auto n = static_cast<std::int64_t>(state_.particles.size());
+  rebuild_->builder->build_rows(n * thread / team, n * (thread + 1) / team,
+                                rebuild_->rows[thread]);
+}
+
+void Simulation::finish_rebuild() {
+  adopt_list(rebuild_->builder->assemble(rebuild_->rows));
   clear_contacts();
-  carry_contacts(before, order);
+  carry_contacts(rebuild_->before, rebuild_->order);
   pack();
+  rebuild_.reset();
   ++state_.neighbor_rebuilds;
 }
 
@@ -435,7 +456,8 @@ void Simulation::run(std::int64_t steps) {
   TallyShares shares(threads_);
   std::optional<StepBarrier> sync;
   std::optional<PassProgress> passes;
-  std::exception_ptr rebuild_error;
+  // Per thread, an exception from its part of a rebuild (the simulation is then unusable).
+  std::vector<std::exception_ptr> rebuild_errors(static_cast<std::size_t>(threads_));
   // Written by thread 0 only: the steps done, the last step's tally, the large overlaps.
   std::int64_t done = 0;
   kernels::StepTally last;
@@ -495,15 +517,27 @@ void Simulation::run(std::int64_t steps) {
           now_sq > half_skin * half_skin &&
           (total.base_clearance_used || now_motion.may_have_missed_a_pair(skin, max_contact_));
       if (may_be_incomplete) {
-        if (thread == 0) {
+        // Thread 0 reorders the particles and bins them, the team builds the rows, thread 0
+        // joins them and carries the contacts over.
+        const auto attempt = [&](auto&& part) {
           try {
-            rebuild();
+            part();
           } catch (...) {
-            rebuild_error = std::current_exception();
+            rebuild_errors[thread] = std::current_exception();
           }
-        }
+        };
+        const auto failed = [&] {
+          return std::any_of(rebuild_errors.begin(), rebuild_errors.end(),
+                             [](const std::exception_ptr& e) { return e != nullptr; });
+        };
+        if (thread == 0) attempt([&] { begin_rebuild(team); });
         sync->arrive_and_wait(spin);
-        if (rebuild_error) break;
+        if (failed()) break;
+        attempt([&] { build_rows(thread, team); });
+        sync->arrive_and_wait(spin);
+        if (thread == 0 && !failed()) attempt([&] { finish_rebuild(); });
+        sync->arrive_and_wait(spin);
+        if (failed()) break;
         reach_sq = kInfinity;  // the imported touching flags are of the positions before
         now_sq = 0.0;
         now_motion = RelativeMotion{};
@@ -581,7 +615,9 @@ void Simulation::run(std::int64_t steps) {
     }
     if (thread == 0) balance_ = balance;
   }
-  if (rebuild_error) std::rethrow_exception(rebuild_error);
+  for (const std::exception_ptr& error : rebuild_errors) {
+    if (error) std::rethrow_exception(error);
+  }
   moved_max_sq_ = closing_reach_sq;
   moved_max_motion_ = closing_reach_motion;
   unpack();

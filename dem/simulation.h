@@ -29,6 +29,8 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -70,7 +72,6 @@ class Simulation {
   std::size_t touching_pairs() const;
 
  private:
-  void rebuild();
   /// Copies the particles into the kernels' packed records, and back (advance() works on those).
   void pack();
   void unpack();
@@ -84,7 +85,17 @@ class Simulation {
     std::vector<std::uint8_t> base_touching;
   };
 
+  NeighborGeometry list_geometry() const;
+  /// Builds the list from the reference positions, in one thread (construction).
   void build_list();
+  /// Takes a new list for the particles as they are: per-particle records for its life.
+  void adopt_list(NeighborList list);
+  /// A rebuild in three parts, so that the team shares the list's rows: thread 0 wraps,
+  /// reorders and bins (begin), every thread builds its range of rows (build_rows), thread 0
+  /// joins them and carries the contacts over (finish); barriers between the parts.
+  void begin_rebuild(int team);
+  void build_rows(int thread, int team);
+  void finish_rebuild();
   /// Each particle's height bin and base clearance at the build (dem/relative_motion.h).
   void bin_by_height();
   /// Wraps and reorders the particles; returns the permutation (new k holds old order[k]).
@@ -95,6 +106,13 @@ class Simulation {
   /// particles' old indices (a pair's old record sits in the row of its lower old index): no
   /// search over all contacts, the same records as going through Contact by id.
   void carry_contacts(const ContactHistory& before, std::span<const std::int32_t> order);
+  /// What a rebuild holds between its parts.
+  struct PendingRebuild {
+    ContactHistory before;
+    std::vector<std::int32_t> order;
+    std::optional<NeighborListBuilder> builder;
+    std::vector<ListRows> rows;  // per thread
+  };
   void adopt_pair_contact(std::size_t i, std::int32_t k, const Eigen::Vector3d& spring,
                           const Eigen::Vector3d& force);
   void adopt_base_contact(std::size_t i, std::int32_t k, const Eigen::Vector3d& spring,
@@ -139,7 +157,8 @@ class Simulation {
   std::size_t height_bins_ = 1;
   double max_contact_ = 0.0;
   kernels::ContactSums sums_;
-  RowBalance balance_;  // the threads' split of the rows, kept across advance() calls
+  RowBalance balance_;
+  std::unique_ptr<PendingRebuild> rebuild_;  // only during a rebuild  // the threads' split of the rows, kept across advance() calls
   std::vector<Eigen::Vector3d> base_spring_;
   std::vector<Eigen::Vector3d> base_force_;
   std::vector<std::uint8_t> base_touching_;

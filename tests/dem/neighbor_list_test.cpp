@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <set>
+#include <stdexcept>
 #include <tuple>
 
 #include "dem/base.h"
@@ -150,6 +151,35 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{8.0, 10.0, 6.0, 0.5, 300},      // few cells per axis, x != z
                       Case{4.0, 4.0, 4.0, 0.4, 60},        // two cells: no double counting
                       Case{10.0, 6.0, 30.0, 1.0, 500}));   // dilute, tall, wide skin
+
+TEST(NeighborListBuilder, AnyRangesOfRowsGiveTheSameListBitForBit) {
+  // The rows are built in ranges by the threads of a rebuild: however the particles are cut,
+  // the joined list must be the one-piece list, entry for entry and bit for bit.
+  const PeriodicBox box{10.0, 8.0};
+  const Configuration c = random_configuration(11, 800, box, 12.0, 0.1);
+  const std::vector<Eigen::Vector3d> base = {{1.0, 0.0, 1.0}, {5.0, 0.0, 3.0}};
+  const NeighborGeometry geometry{box, 0.4, base, 1.0};
+  const NeighborList whole = build_neighbor_list(c.position, c.radius, geometry);
+  const NeighborListBuilder builder(c.position, c.radius, geometry);
+  for (const std::vector<std::int64_t>& cuts :
+       {std::vector<std::int64_t>{0, 400, 800}, {0, 1, 2, 799, 800}, {0, 0, 333, 800, 800}}) {
+    std::vector<ListRows> pieces(cuts.size() - 1);
+    for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
+      builder.build_rows(cuts[k], cuts[k + 1], pieces[k]);
+    }
+    const NeighborList joined = builder.assemble(pieces);
+    EXPECT_EQ(joined.row_start, whole.row_start);
+    EXPECT_EQ(joined.partner, whole.partner);
+    EXPECT_EQ(joined.image, whole.image);
+    EXPECT_EQ(joined.gap, whole.gap);
+    EXPECT_EQ(joined.incoming_slot, whole.incoming_slot);
+    EXPECT_EQ(joined.base_partner, whole.base_partner);
+  }
+  std::vector<ListRows> gap(2);  // rows 300..400 missing
+  builder.build_rows(0, 300, gap[0]);
+  builder.build_rows(400, 800, gap[1]);
+  EXPECT_THROW(builder.assemble(gap), std::logic_error);
+}
 
 TEST(LayeredMortonOrder, IsAPermutationOfLayersBottomFirstThatGroupsNeighbours) {
   const PeriodicBox box{20.0, 20.0};
