@@ -430,9 +430,9 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
 
 /// The opening half kick and the drift of a step, v += dt/2 F/m, w += dt/2 T/I, x += dt v, and
 /// the displacement since the list was built (the particle's running maximum, the tally's, the
-/// thread's bins of displacements).
+/// thread's bins of displacements, unless null, through its open box).
 inline void kick_drift(const GatherKernel& kernel, std::int64_t i, StepTally& tally,
-                       DisplacementBins& bins) {
+                       DisplacementBins* bins, DisplacementBins::OpenBox& box) {
   const double half_dt = 0.5 * kernel.dt;
   MotionRecord& motion = kernel.motion[i];
   Eigen::Vector3d& x = kernel.sphere[i].position;
@@ -443,8 +443,8 @@ inline void kick_drift(const GatherKernel& kernel, std::int64_t i, StepTally& ta
   const double moved_sq = moved.squaredNorm();
   kernel.moved_sq[i] = std::max(kernel.moved_sq[i], moved_sq);
   tally.max_displacement_sq = std::max(tally.max_displacement_sq, moved_sq);
-  tally.base_clearance_used = tally.base_clearance_used || moved_sq >= kernel.base_clearance_sq[i];
-  bins.add(kernel.height_bin[i], moved);
+  tally.base_clearance_used |= moved_sq >= kernel.base_clearance_sq[i];  // no branch
+  if (bins != nullptr) bins->add(box, kernel.height_bin[i], moved);
 }
 
 /// Whether particle i of the block is a partner in rows before the block: their pair pass reads
@@ -461,7 +461,8 @@ inline bool listed_before_block(const GatherKernel& kernel, RowBlock block, std:
 template <bool kRolling>
 [[gnu::flatten]] inline void gather_particle(const GatherKernel& kernel, RowBlock block,
                                              std::int64_t i, bool open_next_step,
-                                             StepTally& tally, DisplacementBins& bins) {
+                                             StepTally& tally, DisplacementBins* bins,
+                                             DisplacementBins::OpenBox& box) {
   ContactSums& sums = *kernel.sums;
   Eigen::Vector3d force = sums.sum[i].force;
   Eigen::Vector3d lever_sum = sums.sum[i].lever;
@@ -536,7 +537,36 @@ template <bool kRolling>
   tally.max_kinetic_energy = std::max(tally.max_kinetic_energy, 0.5 * m_i * speed_sq);
   // The next step's opening kick and drift, the same operations as kick_drift's: the particle
   // is not read by any other gather, and the next pair pass waits for all of them.
-  if (open_next_step) kick_drift(kernel, i, tally, bins);
+  if (open_next_step) kick_drift(kernel, i, tally, bins, box);
+}
+
+/// Which particles of a block a gather sweep takes: all (the first block, which no earlier block
+/// lists), or those that no earlier block lists, or only those (listed_before_block).
+enum class Sweep { kAll, kUnlisted, kListed };
+
+/// gather_particle over the block's particles of one sweep, in ascending order.
+template <bool kRolling, Sweep kSweep>
+[[gnu::flatten]] inline void gather_block(const GatherKernel& kernel, RowBlock block,
+                                          bool open_next_step, StepTally& tally,
+                                          DisplacementBins* bins) {
+  DisplacementBins::OpenBox box;  // a local, so that it stays in registers
+  for (std::int64_t i = block.first; i < block.last; ++i) {
+    if constexpr (kSweep != Sweep::kAll) {
+      if (listed_before_block(kernel, block, i) != (kSweep == Sweep::kListed)) continue;
+    }
+    gather_particle<kRolling>(kernel, block, i, open_next_step, tally, bins, box);
+  }
+  if (bins != nullptr) bins->flush(box);
+}
+
+/// The bins of the displacements of particles [first, last) as they are (their drift is done).
+inline void bin_displacements(const GatherKernel& kernel, std::int64_t first, std::int64_t last,
+                              DisplacementBins& bins) {
+  DisplacementBins::OpenBox box;
+  for (std::int64_t i = first; i < last; ++i) {
+    bins.add(box, kernel.height_bin[i], kernel.sphere[i].position - kernel.reference[i]);
+  }
+  bins.flush(box);
 }
 
 }  // namespace chuteflow::dem::kernels

@@ -6,7 +6,7 @@
 // displacement since the build). max |dx| < s / 2 is enough, but in a chute the whole layer
 // advects at up to tens of sqrt(g d), so that bound rebuilds the list every few steps though
 // neighbours hardly move relative to each other. Here the particles are binned by their height
-// at the build (bins of width w); each bin's displacements lie in a box of half-diagonal E_b
+// at the build (bins of width w: the layers of cells of the particles' order); each bin's displacements lie in a box of half-diagonal E_b
 // around its centre U_b. For particles i, j in bins b_i, b_j:
 //   |dx_i - dx_j| <= E_b_i + E_b_j + |U_b_i - U_b_j| <= 2 E + J |b_i - b_j|,
 // with E the largest E_b and J the largest change of U per bin between occupied bins; and
@@ -44,21 +44,41 @@ struct RelativeMotion {
   }
 };
 
-/// Each height bin's box of displacements, filled by one thread for its particles.
+/// Each height bin's box of displacements, filled by one thread for its particles. The bins are
+/// the layers of the particles' order (dem/neighbor_list.h), so that a thread meets its
+/// particles' bins in ascending order: add() widens an open box, which the caller keeps (in
+/// registers), and writes it to its bin only when the bin changes; flush() writes the last.
 class DisplacementBins {
  public:
-  /// Bin width: one mean diameter, so that the shear across a bin is that across a grain.
-  static constexpr double kWidth = 1.0;
+  /// The box being widened for one bin.
+  struct OpenBox {
+    std::int32_t bin = -1;
+    Eigen::Vector3d low = Eigen::Vector3d::Zero();
+    Eigen::Vector3d high = Eigen::Vector3d::Zero();
+  };
 
-  void reset(std::size_t bins) {
+  void reset(std::size_t bins, double width) {
+    width_ = width;
     low_.assign(bins, Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()));
     high_.assign(bins, Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity()));
   }
   std::size_t size() const { return low_.size(); }
 
-  void add(std::int32_t bin, const Eigen::Vector3d& displacement) {
-    low_[bin] = low_[bin].cwiseMin(displacement);
-    high_[bin] = high_[bin].cwiseMax(displacement);
+  void add(OpenBox& box, std::int32_t bin, const Eigen::Vector3d& displacement) {
+    if (bin != box.bin) {
+      flush(box);
+      box = OpenBox{bin, displacement, displacement};
+      return;
+    }
+    box.low = box.low.cwiseMin(displacement);
+    box.high = box.high.cwiseMax(displacement);
+  }
+  /// Writes the open box to its bin; before the bins are read.
+  void flush(OpenBox& box) {
+    if (box.bin < 0) return;
+    low_[box.bin] = low_[box.bin].cwiseMin(box.low);
+    high_[box.bin] = high_[box.bin].cwiseMax(box.high);
+    box.bin = -1;
   }
   void combine(const DisplacementBins& other) {
     for (std::size_t b = 0; b < low_.size(); ++b) {
@@ -85,10 +105,11 @@ class DisplacementBins {
       previous = static_cast<std::int64_t>(b);
     }
     const double spread_jump = jump + margin;
-    return {2.0 * (extent + margin) + spread_jump, spread_jump / kWidth};
+    return {2.0 * (extent + margin) + spread_jump, spread_jump / width_};
   }
 
  private:
+  double width_ = 1.0;
   std::vector<Eigen::Vector3d> low_;
   std::vector<Eigen::Vector3d> high_;
 };

@@ -49,6 +49,14 @@ constexpr double kReachMargin = 1e-6;
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
+/// A step's drift bins the displacements (dem/relative_motion.h) once the largest of the last
+/// drift is beyond this fraction of the absolute bound skin / 2: the bins matter only beyond
+/// it, and they cost about 40 instructions per particle, a sixth of the gather (callgrind,
+/// bench bed). Below it the relative motion is bounded by 2 max |dx|; a drift that jumps past
+/// the bound unbinned is binned afterwards from the positions, the same boxes: the choice
+/// changes no result, not even when a run is resumed (whose opening drift always bins).
+constexpr double kBinFrom = 0.8;
+
 std::string format(double value) {
   std::ostringstream out;
   out.precision(4);
@@ -135,10 +143,12 @@ void Simulation::bin_by_height() {
     max_radius = std::max(max_radius, p.radius[i]);
   }
   max_contact_ = 2.0 * max_radius;
-  // A grain thrown far up must not make the bins many: above the cap all share the top bin,
-  // which keeps the bins 1-Lipschitz in height, as the bound needs.
+  // The layers of the particles' order (reorder()), so that the particles of a block meet their
+  // bins in ascending order. A grain thrown far up must not make the bins many: above the cap
+  // all share the top bin, which keeps the bin index 1-Lipschitz in height, as the bound needs.
   constexpr double kMaxBins = 1 << 16;
-  const double width = DisplacementBins::kWidth;
+  const double width = state_.scene.max_diameter() + state_.scene.neighbor.skin;
+  height_bin_width_ = width;
   height_bins_ = static_cast<std::size_t>(std::min(kMaxBins, std::floor((y_high - y_low) / width) + 1));
   height_bin_.resize(n);
   base_clearance_sq_.resize(n);
@@ -493,15 +503,21 @@ void Simulation::run(std::int64_t steps) {
       const kernels::GatherKernel kernel = gather_kernel();
       kernels::StepTally opening;
       DisplacementBins& bins = shares.of_step(-1, thread).bins;
-      bins.reset(height_bins_);
+      bins.reset(height_bins_, height_bin_width_);
+      DisplacementBins::OpenBox box;
       for (std::int64_t i = own_first; i < own_last; ++i) {
-        kernels::kick_drift(kernel, i, opening, bins);
+        kernels::kick_drift(kernel, i, opening, &bins, box);
       }
+      bins.flush(box);
       shares.of_step(-1, thread).tally = opening;
     }
     sync->arrive_and_wait(spin);
     kernels::StepTally total = shares.total(-1, team);
     DisplacementBins all_bins;
+    // Whether the last drift binned the displacements: the opening one always, a step's drift
+    // once the largest displacement is near the absolute bound (kBinFrom), below which the
+    // bins are not needed (every thread computes the same).
+    bool binned = true;
     RelativeMotion motion = shares.relative_motion(-1, team, all_bins);
     std::int64_t large_overlaps = 0;
     double reach_sq = opening_reach_sq;  // every thread computes the same values
@@ -509,7 +525,19 @@ void Simulation::run(std::int64_t steps) {
     for (std::int64_t s = 0; s < steps; ++s) {
       // The largest displacement now: that of the last drift, or none right after a build.
       double now_sq = total.max_displacement_sq;
-      RelativeMotion now_motion = motion;
+      if (!binned && now_sq > half_skin * half_skin) {
+        // The drift jumped past the absolute bound unbinned: bin the positions as they are,
+        // the same boxes the drift would have made.
+        DisplacementBins& bins = shares.of_step(s - 1, thread).bins;
+        bins.reset(height_bins_, height_bin_width_);
+        kernels::bin_displacements(gather_kernel(), own_first, own_last, bins);
+        sync->arrive_and_wait(spin);
+        motion = shares.relative_motion(s - 1, team, all_bins);
+        binned = true;
+      }
+      // Unbinned, the motion is bounded by the displacements: |dx_i - dx_j| <= 2 max |dx|.
+      RelativeMotion now_motion =
+          binned ? motion : RelativeMotion{2.0 * std::sqrt(now_sq) + kReachMargin, 0.0};
       // The list is complete while no particle has moved skin / 2, or else while no particle
       // has moved as far as an unlisted base sphere was and the relative motion cannot have
       // closed an unlisted pair's gap.
@@ -575,17 +603,21 @@ void Simulation::run(std::int64_t steps) {
       const kernels::GatherKernel gather = gather_kernel();
       const bool open_next_step = s + 1 < steps;
       TallyShare& share = shares.of_step(s, thread);
-      share.bins.reset(height_bins_);
-      for (std::int64_t i = block.first; i < block.last; ++i) {
-        if (kernels::listed_before_block(gather, block, i)) continue;
-        kernels::gather_particle<kRolling>(gather, block, i, open_next_step, tally, share.bins);
-      }
-      busy_seconds += seconds_since(gather_from);
-      passes->wait_for_earlier(thread, static_cast<std::uint64_t>(s + 1), spin);
-      gather_from = std::chrono::steady_clock::now();
-      for (std::int64_t i = block.first; i < block.last; ++i) {
-        if (!kernels::listed_before_block(gather, block, i)) continue;
-        kernels::gather_particle<kRolling>(gather, block, i, open_next_step, tally, share.bins);
+      const bool bin_now = now_sq > kBinFrom * kBinFrom * half_skin * half_skin;
+      share.bins.reset(height_bins_, height_bin_width_);
+      DisplacementBins* bins = bin_now ? &share.bins : nullptr;
+      using kernels::Sweep;
+      if (block.first == 0) {
+        kernels::gather_block<kRolling, Sweep::kAll>(gather, block, open_next_step, tally,
+                                                     bins);
+      } else {
+        kernels::gather_block<kRolling, Sweep::kUnlisted>(gather, block, open_next_step, tally,
+                                                          bins);
+        busy_seconds += seconds_since(gather_from);
+        passes->wait_for_earlier(thread, static_cast<std::uint64_t>(s + 1), spin);
+        gather_from = std::chrono::steady_clock::now();
+        kernels::gather_block<kRolling, Sweep::kListed>(gather, block, open_next_step, tally,
+                                                        bins);
       }
       busy_seconds += seconds_since(gather_from);
       share.tally = tally;
@@ -593,7 +625,8 @@ void Simulation::run(std::int64_t steps) {
       sync->arrive_and_wait(spin);
       // Every thread the same, so all take the same branches.
       total = shares.total(s, team);
-      motion = shares.relative_motion(s, team, all_bins);
+      binned = bin_now;
+      if (binned) motion = shares.relative_motion(s, team, all_bins);
       if ((state_.step + s + 1) % RowBalance::kInterval == 0) {
         // Every thread updates its own copy from the same times, so all copies agree.
         for (int t = 0; t < team; ++t) {

@@ -155,6 +155,7 @@ class Simulation {
   std::vector<std::int32_t> height_bin_;
   std::vector<double> base_clearance_sq_;
   std::size_t height_bins_ = 1;
+  double height_bin_width_ = 1.0;
   double max_contact_ = 0.0;
   kernels::ContactSums sums_;
   RowBalance balance_;

@@ -20,8 +20,10 @@ using testing::brute_force_touching;
 
 TEST(DisplacementBins, ATranslationHasNoRelativeMotion) {
   DisplacementBins bins;
-  bins.reset(4);
-  for (std::int32_t b = 0; b < 4; ++b) bins.add(b, Eigen::Vector3d(7.0, -1.0, 2.0));
+  DisplacementBins::OpenBox box;
+  bins.reset(4, 1.0);
+  for (std::int32_t b = 0; b < 4; ++b) bins.add(box, b, Eigen::Vector3d(7.0, -1.0, 2.0));
+  bins.flush(box);
   const RelativeMotion motion = bins.motion(0.0);
   EXPECT_EQ(motion.spread, 0.0);  // exact: every bin's box is the one point
   EXPECT_EQ(motion.strain, 0.0);
@@ -33,10 +35,12 @@ TEST(DisplacementBins, ASimpleShearGivesItsStrain) {
   // each bin's box is 0.05 long (E = 0.025), the centres step by 0.1 per bin (J = 0.1), so
   // spread = 2 E + J = 0.15 and strain = J / w = 0.1. Tolerance: rounding of a few operations.
   DisplacementBins bins;
-  bins.reset(10);
+  DisplacementBins::OpenBox box;
+  bins.reset(10, 1.0);
   for (std::int32_t b = 0; b < 10; ++b) {
-    for (const double y : {b + 0.25, b + 0.75}) bins.add(b, Eigen::Vector3d(0.1 * y, 0.0, 0.0));
+    for (const double y : {b + 0.25, b + 0.75}) bins.add(box, b, Eigen::Vector3d(0.1 * y, 0.0, 0.0));
   }
+  bins.flush(box);
   const RelativeMotion motion = bins.motion(0.0);
   EXPECT_NEAR(motion.spread, 0.15, 1e-12);
   EXPECT_NEAR(motion.strain, 0.1, 1e-12);
@@ -47,17 +51,34 @@ TEST(DisplacementBins, ASimpleShearGivesItsStrain) {
   EXPECT_NEAR(motion.reach(1.05), 0.255 / 0.9, 1e-12);
 }
 
+TEST(DisplacementBins, ABinMetAgainAfterAnotherKeepsBothVisits) {
+  // A thread gathers its block in two sweeps, so it may come back to a bin it has closed.
+  DisplacementBins bins;
+  DisplacementBins::OpenBox box;
+  bins.reset(2, 1.0);
+  bins.add(box, 0, Eigen::Vector3d(0.0, 0.0, 0.0));
+  bins.add(box, 1, Eigen::Vector3d(0.0, 0.0, 0.0));
+  bins.add(box, 0, Eigen::Vector3d(0.2, 0.0, 0.0));
+  bins.flush(box);
+  // Bin 0 spans 0..0.2 in x: E = 0.1, centre 0.1; bin 1 a point at 0: J = 0.1.
+  EXPECT_NEAR(bins.motion(0.0).spread, 0.3, 1e-12);
+}
+
 TEST(DisplacementBins, EmptyBinsSpreadTheJumpOverTheirWidth) {
   DisplacementBins bins;
-  bins.reset(5);
-  bins.add(0, Eigen::Vector3d(0.0, 0.0, 0.0));
-  bins.add(4, Eigen::Vector3d(0.0, 0.0, 0.4));  // 0.4 over four bins: J = 0.1
+  DisplacementBins::OpenBox box;
+  bins.reset(5, 1.0);
+  bins.add(box, 0, Eigen::Vector3d(0.0, 0.0, 0.0));
+  bins.add(box, 4, Eigen::Vector3d(0.0, 0.0, 0.4));  // 0.4 over four bins: J = 0.1
+  bins.flush(box);
   const RelativeMotion motion = bins.motion(0.0);
   EXPECT_NEAR(motion.spread, 0.1, 1e-12);
   EXPECT_NEAR(motion.strain, 0.1, 1e-12);
   DisplacementBins other;
-  other.reset(5);
-  other.add(4, Eigen::Vector3d(0.0, 0.0, 0.6));  // another thread's particle in bin 4
+  DisplacementBins::OpenBox other_box;
+  other.reset(5, 1.0);
+  other.add(other_box, 4, Eigen::Vector3d(0.0, 0.0, 0.6));  // another thread's particle in bin 4
+  other.flush(other_box);
   bins.combine(other);
   // Bin 4 now spans 0.4..0.6 in z: E = 0.1, centre 0.5, J = 0.125.
   EXPECT_NEAR(bins.motion(0.0).spread, 0.2 + 0.125, 1e-12);
