@@ -172,6 +172,31 @@ TEST(RelativeMotion, APileSlidingOverTheBaseMeetsEveryBaseSphere) {
       << run.rebuilds << " rebuilds, the absolute bound would need " << absolute;
 }
 
+TEST(RelativeMotion, AGrainThatJumpsPastTheBoundInOneStepIsBinnedAfterTheDrift) {
+  // A grain shot above a stirred pile at 0.3 d per step: right after each rebuild its first
+  // drift (not binned: the largest displacement was 0) takes it past skin / 2 = 0.25 d, so
+  // the positions are binned after the drift. The decision must be the one the drift's bins
+  // would give: every pair is still found, and one, two and three threads keep the same bits.
+  State start = sheared_pile(0.3, 0.0, 0.0, 0.0);
+  start.particles.position.back() = Eigen::Vector3d(3.0, 14.0, 3.0);
+  start.particles.velocity.back() = Eigen::Vector3d(0.3 / start.dt, 0.0, 0.01 / start.dt);
+  const CheckedRun run = run_checked(start, 600);
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  // Far above the pile the bullet closes no gap by the relative bound for a few steps, but
+  // its displacement grows the bins' jump: a rebuild every ~4 steps (measured: 150), and each
+  // is followed by a step that bins after the drift.
+  EXPECT_GT(run.rebuilds, 100);
+  Simulation one(start, 1, InstabilityLimits{});
+  one.advance(600);
+  for (const int threads : {2, 3}) {
+    Simulation more(start, threads, InstabilityLimits{});
+    more.advance(600);
+    EXPECT_TRUE(testing::bitwise_equal(one.particles().position, more.particles().position))
+        << threads << " threads";
+    EXPECT_EQ(one.neighbor_rebuilds(), more.neighbor_rebuilds());
+  }
+}
+
 TEST(RelativeMotion, TwoGrainsInAShearMeetAcrossHeightBins) {
   // One grain in each of two height bins, so each bin's box is a point (E = 0) and only the
   // change between the bins' centres (J) sees that they approach: grains of 1.2 d at
