@@ -172,6 +172,7 @@ struct StepTally {
   std::int64_t large_overlaps = 0;   // contact evaluations above the warning overlap
   double max_kinetic_energy = 0.0;   // of one particle, translational
   double max_displacement_sq = 0.0;  // from the list's reference positions, after the drift
+  double max_drift_speed_sq = 0.0;   // |v|^2 of the fastest particle in the drift
   bool base_clearance_used = false;  // a particle moved as far as an unlisted base sphere was
   bool non_finite = false;
 
@@ -180,6 +181,7 @@ struct StepTally {
     large_overlaps += other.large_overlaps;
     max_kinetic_energy = std::max(max_kinetic_energy, other.max_kinetic_energy);
     max_displacement_sq = std::max(max_displacement_sq, other.max_displacement_sq);
+    max_drift_speed_sq = std::max(max_drift_speed_sq, other.max_drift_speed_sq);
     base_clearance_used = base_clearance_used || other.base_clearance_used;
     non_finite = non_finite || other.non_finite;
   }
@@ -439,6 +441,7 @@ inline void kick_drift(const GatherKernel& kernel, std::int64_t i, StepTally& ta
   motion.velocity += (half_dt * kernel.inverse_mass[i]) * kernel.f[i];
   motion.spin += (half_dt * motion.inverse_inertia) * kernel.t[i];
   x += kernel.dt * motion.velocity;
+  tally.max_drift_speed_sq = std::max(tally.max_drift_speed_sq, motion.velocity.squaredNorm());
   const Eigen::Vector3d moved = x - kernel.reference[i];
   const double moved_sq = moved.squaredNorm();
   kernel.moved_sq[i] = std::max(kernel.moved_sq[i], moved_sq);
@@ -549,13 +552,16 @@ template <bool kRolling, Sweep kSweep>
 [[gnu::flatten]] inline void gather_block(const GatherKernel& kernel, RowBlock block,
                                           bool open_next_step, StepTally& tally,
                                           DisplacementBins* bins) {
-  DisplacementBins::OpenBox box;  // a local, so that it stays in registers
+  // Locals, which no pointer of the kernel can alias, so that they stay in registers.
+  DisplacementBins::OpenBox box;
+  StepTally sweep_tally = tally;
   for (std::int64_t i = block.first; i < block.last; ++i) {
     if constexpr (kSweep != Sweep::kAll) {
       if (listed_before_block(kernel, block, i) != (kSweep == Sweep::kListed)) continue;
     }
-    gather_particle<kRolling>(kernel, block, i, open_next_step, tally, bins, box);
+    gather_particle<kRolling>(kernel, block, i, open_next_step, sweep_tally, bins, box);
   }
+  tally = sweep_tally;
   if (bins != nullptr) bins->flush(box);
 }
 

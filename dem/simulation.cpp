@@ -57,6 +57,11 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 /// changes no result, not even when a run is resumed (whose opening drift always bins).
 constexpr double kBinFrom = 0.8;
 
+/// The relative bound is used where the fastest grain crosses skin / 2 within this many steps
+/// (dense, slow flows rebuild every hundreds of steps, and binning every drift would cost more
+/// than the rebuilds it saves: measured on the bench bed, docs/performance.md).
+constexpr double kRelativeFrom = 100.0;
+
 std::string format(double value) {
   std::ostringstream out;
   out.precision(4);
@@ -525,7 +530,14 @@ void Simulation::run(std::int64_t steps) {
     for (std::int64_t s = 0; s < steps; ++s) {
       // The largest displacement now: that of the last drift, or none right after a build.
       double now_sq = total.max_displacement_sq;
-      if (!binned && now_sq > half_skin * half_skin) {
+      // The relative bound pays only where lists are short-lived: where the fastest grain of
+      // the last drift would cross the absolute bound within kRelativeFrom steps. Slower
+      // flows keep the absolute bound alone and never bin (a function of the drift alone, so
+      // a resumed run decides the same).
+      const bool relative = total.max_drift_speed_sq * kRelativeFrom * kRelativeFrom *
+                                state_.dt * state_.dt >
+                            half_skin * half_skin;
+      if (relative && !binned && now_sq > half_skin * half_skin) {
         // The drift jumped past the absolute bound unbinned: bin the positions as they are,
         // the same boxes the drift would have made.
         DisplacementBins& bins = shares.of_step(s - 1, thread).bins;
@@ -543,7 +555,8 @@ void Simulation::run(std::int64_t steps) {
       // closed an unlisted pair's gap.
       const bool may_be_incomplete =
           now_sq > half_skin * half_skin &&
-          (total.base_clearance_used || now_motion.may_have_missed_a_pair(skin, max_contact_));
+          (!relative || total.base_clearance_used ||
+           now_motion.may_have_missed_a_pair(skin, max_contact_));
       if (may_be_incomplete) {
         // Thread 0 reorders the particles and bins them, the team builds the rows, thread 0
         // joins them and carries the contacts over.
@@ -603,7 +616,7 @@ void Simulation::run(std::int64_t steps) {
       const kernels::GatherKernel gather = gather_kernel();
       const bool open_next_step = s + 1 < steps;
       TallyShare& share = shares.of_step(s, thread);
-      const bool bin_now = now_sq > kBinFrom * kBinFrom * half_skin * half_skin;
+      const bool bin_now = relative && now_sq > kBinFrom * kBinFrom * half_skin * half_skin;
       share.bins.reset(height_bins_, height_bin_width_);
       DisplacementBins* bins = bin_now ? &share.bins : nullptr;
       using kernels::Sweep;
