@@ -12,8 +12,10 @@ namespace chuteflow::dem {
 //        of one 3D Morton curve: other list order, other rounding.
 // dem.6: the list is rebuilt by the particles' relative motion (dem/relative_motion.h), not
 //        at every skin / 2 of absolute motion: other rebuild steps, other rounding.
+// dem.7: the relative bound only where the fastest grain crosses skin / 2 within 100 steps:
+//        slow flows rebuild as in dem.5.
 std::string_view engine_version() {
-  return CHUTEFLOW_VERSION "+dem.6";
+  return CHUTEFLOW_VERSION "+dem.7";
 }
 
 }  // namespace chuteflow::dem
