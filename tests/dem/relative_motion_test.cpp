@@ -198,20 +198,21 @@ TEST(RelativeMotion, AGrainThatJumpsPastTheBoundInOneStepIsBinnedAfterTheDrift) 
 }
 
 TEST(RelativeMotion, TwoGrainsInAShearMeetAcrossHeightBins) {
-  // One grain in each of two height bins, so each bin's box is a point (E = 0) and only the
-  // change between the bins' centres (J) sees that they approach: grains of 1.2 d at
-  // 3 sqrt(g d) against each other, 1.05 d apart in height (bins 0 and 1), 0.51 d apart in
-  // gap (beyond the 0.5 d skin, so not listed). The absolute bound alone would not rebuild the
-  // list until each had moved 0.25 d, and the bins' boxes alone never.
+  // One grain in each of two height bins (bins are 1.55 d high: the scene's largest diameter
+  // plus the skin), so each bin's box is a point (E = 0) and only the change between the bins'
+  // centres (J) sees that they approach: grains of 1.8 d at 20 sqrt(g d) against each other
+  // (fast enough for the relative bound to be used), 1.6 d apart in height, 0.51 d apart in
+  // gap (beyond the 0.5 d skin, so not listed). The absolute bound fails once each has moved
+  // 0.25 d, long before they meet; the bins' boxes alone would never see them approach.
   SceneConfig scene = paper_scene(12.0, 2);
   scene.neighbor.skin = 0.5;
   testing::Sphere a, b;
-  a.radius = b.radius = 0.6;
-  const double offset = std::sqrt(1.71 * 1.71 - 1.05 * 1.05);
+  a.radius = b.radius = 0.9;
+  const double offset = std::sqrt(2.31 * 2.31 - 1.6 * 1.6);
   a.position = Eigen::Vector3d(6.0 - offset / 2, 20.0, 6.0);
-  b.position = Eigen::Vector3d(6.0 + offset / 2, 21.05, 6.0);
-  a.velocity = Eigen::Vector3d(1.5, 0.0, 0.0);
-  b.velocity = Eigen::Vector3d(-1.5, 0.0, 0.0);
+  b.position = Eigen::Vector3d(6.0 + offset / 2, 21.6, 6.0);
+  a.velocity = Eigen::Vector3d(10.0, 0.0, 0.0);
+  b.velocity = Eigen::Vector3d(-10.0, 0.0, 0.0);
   const State start = testing::make_state(scene, {a, b}, true);
   Simulation simulation(start, 1, InstabilityLimits{});
   ASSERT_EQ(simulation.neighbor_pairs(), 0u);
@@ -225,7 +226,7 @@ TEST(RelativeMotion, TwoGrainsInAShearMeetAcrossHeightBins) {
   EXPECT_GT(touching_steps, 10);  // they met (a contact lasts tens of steps)
   const Particles& p = simulation.particles();
   const std::size_t first = p.id[0] == 0 ? 0 : 1;
-  EXPECT_LT(p.velocity[first].x(), 1.4);  // the glancing collision slowed the first grain
+  EXPECT_LT(p.velocity[first].x(), 9.5);  // the glancing collision slowed the first grain
 }
 
 }  // namespace
