@@ -461,9 +461,10 @@ inline bool listed_before_block(const GatherKernel& kernel, RowBlock block, std:
 /// Particle i of the block: its sums (emptied for the next step), the cross pairs from rows
 /// before the block in descending list position, its base contacts and gravity; then the
 /// closing kick.
+/// `listed`: listed_before_block(kernel, block, i), which the caller has decided already.
 template <bool kRolling>
 [[gnu::flatten]] inline void gather_particle(const GatherKernel& kernel, RowBlock block,
-                                             std::int64_t i, bool open_next_step,
+                                             std::int64_t i, bool listed, bool open_next_step,
                                              StepTally& tally, DisplacementBins* bins,
                                              DisplacementBins::OpenBox& box) {
   ContactSums& sums = *kernel.sums;
@@ -480,7 +481,7 @@ template <bool kRolling>
   const std::int32_t block_first_pair = kernel.row_start[block.first];
   const std::int32_t incoming_first = kernel.incoming_start[i];
   const std::int32_t incoming_last = kernel.incoming_start[i + 1];
-  if (listed_before_block(kernel, block, i)) {
+  if (listed) {
     for (std::int32_t s = incoming_last - 1; s >= incoming_first; --s) {
       const std::int32_t k = kernel.incoming_slot[s];
       if (k >= block_first_pair || !kernel.touching[k]) continue;
@@ -556,10 +557,10 @@ template <bool kRolling, Sweep kSweep>
   DisplacementBins::OpenBox box;
   StepTally sweep_tally = tally;
   for (std::int64_t i = block.first; i < block.last; ++i) {
-    if constexpr (kSweep != Sweep::kAll) {
-      if (listed_before_block(kernel, block, i) != (kSweep == Sweep::kListed)) continue;
-    }
-    gather_particle<kRolling>(kernel, block, i, open_next_step, sweep_tally, bins, box);
+    // The first block's particles are listed by no earlier row (its first entry is the list's).
+    const bool listed = kSweep != Sweep::kAll && listed_before_block(kernel, block, i);
+    if (kSweep != Sweep::kAll && listed != (kSweep == Sweep::kListed)) continue;
+    gather_particle<kRolling>(kernel, block, i, listed, open_next_step, sweep_tally, bins, box);
   }
   tally = sweep_tally;
   if (bins != nullptr) bins->flush(box);

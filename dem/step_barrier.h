@@ -46,6 +46,22 @@ class SpinBudget {
   int spins_ = kMinSpins;
 };
 
+/// The wait both StepBarrier and PassProgress make: spin while the budget lasts, checking
+/// ready(); then sleep(), which returns once ready, counted in `sleepers` (so that whoever makes
+/// it ready wakes only sleepers that exist), and adapt the budget to how long that took.
+template <class Ready, class Sleep>
+void spin_then_sleep(SpinBudget& budget, std::atomic<int>& sleepers, Ready ready, Sleep sleep) {
+  for (int spin = 0; spin < budget.spins(); ++spin) {
+    if (ready()) return;
+    __builtin_ia32_pause();
+  }
+  const auto asleep = std::chrono::steady_clock::now();
+  sleepers.fetch_add(1);
+  sleep();
+  sleepers.fetch_sub(1);
+  budget.after_sleep(std::chrono::steady_clock::now() - asleep);
+}
+
 class StepBarrier {
  public:
   explicit StepBarrier(int team) : team_(team) {}
@@ -60,15 +76,11 @@ class StepBarrier {
       if (sleepers_.load() > 0) phase_.notify_all();
       return;
     }
-    for (int spin = 0; spin < budget.spins(); ++spin) {
-      if (phase_.load(std::memory_order_acquire) != phase) return;
-      __builtin_ia32_pause();
-    }
-    const auto asleep = std::chrono::steady_clock::now();
-    sleepers_.fetch_add(1);
-    while (phase_.load() == phase) phase_.wait(phase);
-    sleepers_.fetch_sub(1);
-    budget.after_sleep(std::chrono::steady_clock::now() - asleep);
+    spin_then_sleep(
+        budget, sleepers_, [&] { return phase_.load(std::memory_order_acquire) != phase; },
+        [&] {
+          while (phase_.load() == phase) phase_.wait(phase);
+        });
   }
 
  private:
@@ -97,25 +109,17 @@ class PassProgress {
   void wait_for_earlier(int thread, std::uint64_t passes, SpinBudget& budget) {
     for (int earlier = 0; earlier < thread; ++earlier) {
       std::atomic<std::uint64_t>& done = done_[earlier].passes;
-      if (reached(done, passes, budget)) continue;
-      const auto asleep = std::chrono::steady_clock::now();
-      sleepers_.fetch_add(1);
-      for (std::uint64_t seen = done.load(); seen < passes; seen = done.load()) done.wait(seen);
-      sleepers_.fetch_sub(1);
-      budget.after_sleep(std::chrono::steady_clock::now() - asleep);
+      spin_then_sleep(
+          budget, sleepers_, [&] { return done.load(std::memory_order_acquire) >= passes; },
+          [&] {
+            for (std::uint64_t seen = done.load(); seen < passes; seen = done.load()) {
+              done.wait(seen);
+            }
+          });
     }
   }
 
  private:
-  static bool reached(const std::atomic<std::uint64_t>& done, std::uint64_t passes,
-                      const SpinBudget& budget) {
-    for (int spin = 0; spin < budget.spins(); ++spin) {
-      if (done.load(std::memory_order_acquire) >= passes) return true;
-      __builtin_ia32_pause();
-    }
-    return false;
-  }
-
   struct alignas(64) Count {
     std::atomic<std::uint64_t> passes{0};
   };
