@@ -172,6 +172,7 @@ struct FlowArgs {
   int threads = 1;
   std::int64_t dump_every = 0;
   std::string dump_path;
+  std::string state_out_path;
 };
 
 void run_flow(const FlowArgs& args) {
@@ -208,6 +209,7 @@ void run_flow(const FlowArgs& args) {
             << "\nkinetic_energy_per_particle: " << ke.translational
             << "\nrotational_energy_per_particle: " << ke.rotational
             << "\npeak_rss_kb: " << peak_rss_kb() << '\n';
+  if (!args.state_out_path.empty()) write_state(simulation.state(), args.state_out_path);
 }
 
 }  // namespace
@@ -238,6 +240,8 @@ int main(int argc, char** argv) {
   flow->add_option("--dump-every", flow_args.dump_every, "steps between snapshots (0: none)")
       ->check(CLI::NonNegativeNumber);
   flow->add_option("--dump", flow_args.dump_path, "snapshot file (LIGGGHTS dump format)");
+  flow->add_option("--state-out", flow_args.state_out_path,
+                   "the final State, serialized (compare two engines' bits with cmp)");
 
   CLI11_PARSE(app, argc, argv);
   try {
