@@ -255,30 +255,48 @@ inline void end_contact(const PairKernel& kernel, std::int32_t k) {
 }
 
 /// Adds the batch's results to the sums of its rows and, within the block, of their partners,
-/// in the order of the pass, and stores each in its pair's record.
+/// in the order of the pass, and stores each in its pair's record. A row's contacts are
+/// consecutive in the batch, and no partner is the row's particle (j > i): the row's sum
+/// stays in registers until the row changes, the same additions in the same order.
 inline void scatter_batch(const PairKernel& kernel, const ContactBatch& batch, RowBlock block,
                           StepTally& tally) {
-  ContactSums& sums = *kernel.sums;
+  ContactSum* const sum = kernel.sums->sum.data();
+  PairRecord* const pair = kernel.pair;
+  Eigen::Vector3d* const cross_lever = kernel.cross_lever;
+  std::uint8_t* const touching = kernel.touching;
+  const std::int64_t block_last = block.last;
+  double max_overlap = tally.max_overlap;
+  std::int64_t large_overlaps = tally.large_overlaps;
+  std::int32_t row = -1;
+  ContactSum row_sum;
   for (int c = 0; c < batch.count; ++c) {
     const std::int32_t k = batch.slot[c];
     const std::int32_t i = batch.row[c];
     const std::int32_t j = batch.partner[c];
+    if (i != row) {
+      if (row >= 0) sum[row] = row_sum;
+      row = i;
+      row_sum = sum[i];
+    }
     const Eigen::Vector3d force(batch.force_x[c], batch.force_y[c], batch.force_z[c]);
     const Eigen::Vector3d lever(batch.lever_x[c], batch.lever_y[c], batch.lever_z[c]);
-    kernel.pair[k] = PairRecord{
+    pair[k] = PairRecord{
         Eigen::Vector3d(batch.spring_x[c], batch.spring_y[c], batch.spring_z[c]), force};
-    sums.sum[i].force += force;
-    sums.sum[i].lever += lever;
-    if (j < block.last) {
-      sums.sum[j].force -= force;
-      sums.sum[j].lever += lever;  // (r_j n) x (-F) = -r_j (n x F): same sign as for i
+    row_sum.force += force;
+    row_sum.lever += lever;
+    if (j < block_last) {
+      sum[j].force -= force;
+      sum[j].lever += lever;  // (r_j n) x (-F) = -r_j (n x F): same sign as for i
     } else {
-      kernel.cross_lever[k] = lever;
+      cross_lever[k] = lever;
     }
-    kernel.touching[k] = 1;
-    tally.max_overlap = std::max(tally.max_overlap, batch.overlap[c]);
-    tally.large_overlaps += batch.overlap[c] > kernel.warn_overlap ? 1 : 0;
+    touching[k] = 1;
+    max_overlap = std::max(max_overlap, batch.overlap[c]);
+    large_overlaps += batch.overlap[c] > kernel.warn_overlap ? 1 : 0;
   }
+  if (row >= 0) sum[row] = row_sum;
+  tally.max_overlap = max_overlap;
+  tally.large_overlaps = large_overlaps;
 }
 
 /// Evaluates and scatters the batch, then empties it.
@@ -304,16 +322,27 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
 /// touching ones then get the rest of their data.
 [[gnu::flatten]] inline void pair_rows(const PairKernel& kernel, RowBlock block,
                                        ContactBatch& batch, StepTally& tally) {
+  // The arrays in locals: the stores to the batch and the byte-wide touching flags may alias
+  // anything, and would make the compiler reload every pointer of the kernel per entry.
+  const SphereRecord* const sphere = kernel.sphere;
+  const MotionRecord* const motion = kernel.motion;
+  const std::int32_t* const row_start = kernel.row_start;
+  const std::int32_t* const partner = kernel.partner;
+  const std::uint8_t* const image = kernel.image;
+  const float* const gap = kernel.gap;
+  const PairRecord* const pair = kernel.pair;
+  const std::uint8_t* const touching = kernel.touching;
+  const ImageShifts& shifts = *kernel.shifts;
   batch.count = 0;
   for (std::int64_t i = block.last - 1; i >= block.first; --i) {
-    const Eigen::Vector3d x_i = kernel.sphere[i].position;
-    const double r_i = kernel.sphere[i].radius;
-    const Eigen::Vector3d v_i = kernel.motion[i].velocity;
-    const Eigen::Vector3d w_i = kernel.motion[i].spin;
-    const double m_i = kernel.motion[i].mass;
+    const Eigen::Vector3d x_i = sphere[i].position;
+    const double r_i = sphere[i].radius;
+    const Eigen::Vector3d v_i = motion[i].velocity;
+    const Eigen::Vector3d w_i = motion[i].spin;
+    const double m_i = motion[i].mass;
     const double row_reach = row_bound(kernel, i);
-    const std::int32_t row_first = kernel.row_start[i];
-    for (std::int32_t chunk_end = kernel.row_start[i + 1]; chunk_end > row_first;
+    const std::int32_t row_first = row_start[i];
+    for (std::int32_t chunk_end = row_start[i + 1]; chunk_end > row_first;
          chunk_end -= ContactBatch::kCapacity) {
       const std::int32_t chunk = std::max(row_first, chunk_end - ContactBatch::kCapacity);
       if (batch.count + (chunk_end - chunk) > ContactBatch::kCapacity) {
@@ -322,18 +351,17 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
       const int first = batch.count;
       int count = first;
       std::int32_t k = chunk_end - 1;
-      for (; k >= chunk && kernel.gap[k] < row_reach; --k) {
+      for (; k >= chunk && gap[k] < row_reach; --k) {
         // The pair records are read for touching pairs only, a sparse descending stream that
         // the hardware prefetcher misses: fetch them a few rows ahead.
-        __builtin_prefetch(kernel.pair + std::max(k - kPrefetchDistance, 0), 1);
-        const std::int32_t j = kernel.partner[k];
-        const SphereRecord& sphere_j = kernel.sphere[j];
-        const Eigen::Vector3d branch =
-            x_i - sphere_j.position + (*kernel.shifts)[kernel.image[k]];
+        __builtin_prefetch(pair + std::max(k - kPrefetchDistance, 0), 1);
+        const std::int32_t j = partner[k];
+        const SphereRecord& sphere_j = sphere[j];
+        const Eigen::Vector3d branch = x_i - sphere_j.position + shifts[image[k]];
         const double r_sum = r_i + sphere_j.radius;
         const bool touch = branch.squaredNorm() < r_sum * r_sum;
         // A contact that just ended (rare, so predictable): its history goes with it.
-        if (!touch & (kernel.touching[k] != 0)) end_contact(kernel, k);
+        if (!touch & (touching[k] != 0)) end_contact(kernel, k);
         batch.slot[count] = k;
         batch.partner[count] = j;
         count += touch ? 1 : 0;
@@ -343,9 +371,8 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
       for (int c = first; c < count; ++c) {
         const std::int32_t j = batch.partner[c];
         const std::int32_t k = batch.slot[c];
-        const SphereRecord& sphere_j = kernel.sphere[j];
-        const Eigen::Vector3d branch =
-            x_i - sphere_j.position + (*kernel.shifts)[kernel.image[k]];
+        const SphereRecord& sphere_j = sphere[j];
+        const Eigen::Vector3d branch = x_i - sphere_j.position + shifts[image[k]];
         const double r_j = sphere_j.radius;
         batch.branch_x[c] = branch.x();
         batch.branch_y[c] = branch.y();
@@ -353,7 +380,7 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
         batch.distance_sq[c] = branch.squaredNorm();
         batch.radius_sum[c] = r_i + r_j;
         batch.radius_product[c] = r_i * r_j;
-        const MotionRecord& motion_j = kernel.motion[j];
+        const MotionRecord& motion_j = motion[j];
         batch.mass_i[c] = m_i;
         batch.mass_j[c] = motion_j.mass;
         const Eigen::Vector3d dv = v_i - motion_j.velocity;
@@ -364,7 +391,7 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
         batch.spin_x[c] = spin.x();
         batch.spin_y[c] = spin.y();
         batch.spin_z[c] = spin.z();
-        const Eigen::Vector3d& spring = kernel.pair[k].spring;
+        const Eigen::Vector3d& spring = pair[k].spring;
         batch.spring_x[c] = spring.x();
         batch.spring_y[c] = spring.y();
         batch.spring_z[c] = spring.z();
@@ -565,6 +592,15 @@ template <bool kRolling, Sweep kSweep>
   tally = sweep_tally;
   if (bins != nullptr) bins->flush(box);
 }
+
+/// The step's kernels as Simulation runs them: pair_rows (or pair_rows_rolling) over a block,
+/// and gather_block of one sweep. Compiled, like evaluate_batch, for AVX2 and for baseline
+/// x86-64 and picked at load time (the AVX2 clone has three-operand instructions and fewer
+/// register copies); both give the same bits, as neither contracts into FMA.
+void pair_pass(const PairKernel& kernel, RowBlock block, bool rolling, ContactBatch& batch,
+               StepTally& tally);
+void gather_sweep(const GatherKernel& kernel, RowBlock block, bool rolling, Sweep sweep,
+                  bool open_next_step, StepTally& tally, DisplacementBins* bins);
 
 /// The bins of the displacements of particles [first, last) as they are (their drift is done).
 inline void bin_displacements(const GatherKernel& kernel, std::int64_t first, std::int64_t last,

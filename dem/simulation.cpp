@@ -598,11 +598,7 @@ void Simulation::run(std::int64_t steps) {
       pairs.relative_reach =
           full_pass ? kInfinity : reach_motion.reach(max_contact_) + kReachMargin;
       const kernels::RowBlock block = balance.block(list_.row_start, thread);
-      if constexpr (kRolling) {
-        kernels::pair_rows_rolling(pairs, block, tally);
-      } else {
-        kernels::pair_rows(pairs, block, batch, tally);
-      }
+      kernels::pair_pass(pairs, block, kRolling, batch, tally);
       if (full_pass) {  // its touching flags are exact: the maxima count from here
         reach_sq = now_sq;
         reach_motion = now_motion;
@@ -621,16 +617,15 @@ void Simulation::run(std::int64_t steps) {
       DisplacementBins* bins = bin_now ? &share.bins : nullptr;
       using kernels::Sweep;
       if (block.first == 0) {
-        kernels::gather_block<kRolling, Sweep::kAll>(gather, block, open_next_step, tally,
-                                                     bins);
+        kernels::gather_sweep(gather, block, kRolling, Sweep::kAll, open_next_step, tally, bins);
       } else {
-        kernels::gather_block<kRolling, Sweep::kUnlisted>(gather, block, open_next_step, tally,
-                                                          bins);
+        kernels::gather_sweep(gather, block, kRolling, Sweep::kUnlisted, open_next_step, tally,
+                              bins);
         busy_seconds += seconds_since(gather_from);
         passes->wait_for_earlier(thread, static_cast<std::uint64_t>(s + 1), spin);
         gather_from = std::chrono::steady_clock::now();
-        kernels::gather_block<kRolling, Sweep::kListed>(gather, block, open_next_step, tally,
-                                                        bins);
+        kernels::gather_sweep(gather, block, kRolling, Sweep::kListed, open_next_step, tally,
+                              bins);
       }
       busy_seconds += seconds_since(gather_from);
       share.tally = tally;
