@@ -14,7 +14,10 @@
 // order), so the pass meets them nearest first. Particle i has been at most D_i from where the
 // list was built, every particle at most D (running maxima since the last pass over every
 // entry), so a pair can touch now, or can have touched at any pass since, only if
-// g < D_i + D (triangle inequality). The first entry at or beyond that bound ends the row:
+// g < D_i + D (triangle inequality). D may be taken over i's possible partners only: those in
+// i's height bin at the build and the bins next to it (a listed partner was closer than a bin
+// width), which in a chute spares the slow lower rows the displacement of the surface. The
+// first entry at or beyond that bound ends the row:
 // it and all before it have not touched since that full pass, so their touching flags are 0
 // and skipping them changes nothing, not a bit (the sums skip only zero-force pairs that
 // contribute no addition). The full pass after each build and at construction makes the
@@ -36,6 +39,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -197,6 +201,10 @@ struct PairKernel {
   // per particle, D_i^2: the largest squared displacement since the list's build
   const double* moved_sq;
   double reach;  // D + a rounding margin; infinite for a pass over every entry
+  // per particle, its height bin at the build; per bin, the largest D_j of the particles in it
+  // and the bins next to it, + a rounding margin (a listed partner is at most one bin away)
+  const std::int32_t* height_bin;
+  const double* near_reach;
   // the gap beyond which no pair can have touched by the relative motion (dem/relative_motion.h)
   // since the last pass over every entry, + a margin; infinite for that pass
   double relative_reach;
@@ -216,6 +224,7 @@ struct GatherKernel {
   MotionRecord* motion;
   const Eigen::Vector3d* reference;  // positions the list was built at
   double* moved_sq;                  // per particle, the largest squared displacement from there
+  double* bin_moved_sq;              // per height bin, the largest moved_sq of this thread's
   const std::int32_t* height_bin;    // per particle, its DisplacementBins bin at the build
   // per particle, the squared displacement at which it may meet a base sphere not listed
   const double* base_clearance_sq;
@@ -310,7 +319,16 @@ inline void flush_batch(const PairKernel& kernel, ContactBatch& batch, RowBlock 
 /// Entries of row i with a build-time gap at or beyond this cannot touch: D_i + D (+ margin)
 /// by the absolute displacements, or the bound of the relative motion, whichever is smaller.
 inline double row_bound(const PairKernel& kernel, std::int64_t i) {
-  return std::min(std::sqrt(kernel.moved_sq[i]) + kernel.reach, kernel.relative_reach);
+  const double partner_reach = std::min(kernel.reach, kernel.near_reach[kernel.height_bin[i]]);
+  return std::min(std::sqrt(kernel.moved_sq[i]) + partner_reach, kernel.relative_reach);
+}
+
+/// The smallest float not below x >= 0 (+infinity beyond the float range). The next float up
+/// from a non-negative one is the next bit pattern.
+inline float float_no_smaller(double x) {
+  const float rounded = static_cast<float>(x);
+  const std::uint32_t up = static_cast<double>(rounded) < x ? 1 : 0;
+  return std::bit_cast<float>(std::bit_cast<std::uint32_t>(rounded) + up);
 }
 
 /// How far ahead of the touch test (in list entries) pair_rows prefetches the pair records.
@@ -340,7 +358,9 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
     const Eigen::Vector3d v_i = motion[i].velocity;
     const Eigen::Vector3d w_i = motion[i].spin;
     const double m_i = motion[i].mass;
-    const double row_reach = row_bound(kernel, i);
+    // The bound as a float no smaller, so that the gaps compare without conversion: an entry
+    // just beyond the bound may be tested too, which changes nothing.
+    const float gap_reach = float_no_smaller(row_bound(kernel, i));
     const std::int32_t row_first = row_start[i];
     for (std::int32_t chunk_end = row_start[i + 1]; chunk_end > row_first;
          chunk_end -= ContactBatch::kCapacity) {
@@ -351,10 +371,14 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
       const int first = batch.count;
       int count = first;
       std::int32_t k = chunk_end - 1;
-      for (; k >= chunk && gap[k] < row_reach; --k) {
+      for (; k >= chunk && gap[k] < gap_reach; --k) {
         // The pair records are read for touching pairs only, a sparse descending stream that
-        // the hardware prefetcher misses: fetch them a few rows ahead.
-        __builtin_prefetch(pair + std::max(k - kPrefetchDistance, 0), 1);
+        // the hardware prefetcher misses: fetch them a few rows ahead (an address before the
+        // first record, near the list's start, is harmless: a prefetch never faults).
+        __builtin_prefetch(reinterpret_cast<const char*>(
+                               reinterpret_cast<std::uintptr_t>(pair + k) -
+                               kPrefetchDistance * sizeof(PairRecord)),
+                           1);
         const std::int32_t j = partner[k];
         const SphereRecord& sphere_j = sphere[j];
         const Eigen::Vector3d branch = x_i - sphere_j.position + shifts[image[k]];
@@ -471,7 +495,10 @@ inline void kick_drift(const GatherKernel& kernel, std::int64_t i, StepTally& ta
   tally.max_drift_speed_sq = std::max(tally.max_drift_speed_sq, motion.velocity.squaredNorm());
   const Eigen::Vector3d moved = x - kernel.reference[i];
   const double moved_sq = moved.squaredNorm();
-  kernel.moved_sq[i] = std::max(kernel.moved_sq[i], moved_sq);
+  const double moved_max_sq = std::max(kernel.moved_sq[i], moved_sq);
+  kernel.moved_sq[i] = moved_max_sq;
+  double& bin_moved_sq = kernel.bin_moved_sq[kernel.height_bin[i]];
+  bin_moved_sq = std::max(bin_moved_sq, moved_max_sq);
   tally.max_displacement_sq = std::max(tally.max_displacement_sq, moved_sq);
   tally.base_clearance_used |= moved_sq >= kernel.base_clearance_sq[i];  // no branch
   if (bins != nullptr) bins->add(box, kernel.height_bin[i], moved);
@@ -564,7 +591,7 @@ template <bool kRolling>
   motion.velocity = v_new;
   motion.spin = w_new;
   const double speed_sq = v_new.squaredNorm();
-  tally.non_finite = tally.non_finite || !std::isfinite(speed_sq + w_new.squaredNorm());
+  tally.non_finite |= !std::isfinite(speed_sq + w_new.squaredNorm());  // no branch
   tally.max_kinetic_energy = std::max(tally.max_kinetic_energy, 0.5 * m_i * speed_sq);
   // The next step's opening kick and drift, the same operations as kick_drift's: the particle
   // is not read by any other gather, and the next pair pass waits for all of them.

@@ -371,6 +371,8 @@ kernels::PairKernel Simulation::pair_kernel() {
           list_.gap.data(),
           moved_sq_.data(),
           kInfinity,
+          height_bin_.data(),
+          nullptr,  // near_reach: run() sets it
           kInfinity,
           pair_.data(),
           cross_lever_.data(),
@@ -389,6 +391,7 @@ kernels::GatherKernel Simulation::gather_kernel() {
           motion_.data(),
           state_.list_reference_position.data(),
           moved_sq_.data(),
+          nullptr,  // bin_moved_sq: run() sets it
           height_bin_.data(),
           base_clearance_sq_.data(),
           p.force.data(),
@@ -423,6 +426,7 @@ namespace {
 struct alignas(64) TallyShare {
   kernels::StepTally tally;
   DisplacementBins bins;      // of the thread's particles at the last drift
+  std::vector<double> bin_moved_sq;  // per height bin, the largest moved_sq of its particles
   double busy_seconds = 0.0;  // in the pair passes and gathers since the start of advance()
 };
 
@@ -445,6 +449,23 @@ class TallyShares {
     kernels::StepTally sum;
     for (int t = 0; t < team; ++t) sum.combine(of_step(s, t).tally);
     return sum;
+  }
+  /// Per height bin b, sqrt of the largest moved_sq in bins b - 1 .. b + 1 after that drift, +
+  /// kReachMargin: what a listed partner of a particle in bin b has moved at most.
+  void near_reach(std::int64_t s, int team, std::vector<double>& reach) {
+    const std::size_t bins = of_step(s, 0).bin_moved_sq.size();
+    reach.assign(bins, 0.0);
+    for (int t = 0; t < team; ++t) {
+      const std::vector<double>& moved = of_step(s, t).bin_moved_sq;
+      for (std::size_t b = 0; b < bins; ++b) reach[b] = std::max(reach[b], moved[b]);
+    }
+    double below = 0.0;
+    for (std::size_t b = 0; b < bins; ++b) {
+      const double here = reach[b];
+      const double above = b + 1 < bins ? reach[b + 1] : 0.0;
+      reach[b] = std::sqrt(std::max({below, here, above})) + kReachMargin;
+      below = here;
+    }
   }
   /// The relative motion of all particles at that drift; `all` is the thread's scratch.
   RelativeMotion relative_motion(std::int64_t s, int team, DisplacementBins& all) {
@@ -505,7 +526,10 @@ void Simulation::run(std::int64_t steps) {
     const std::int64_t own_last = n * (thread + 1) / team;
     kernels::ContactBatch batch;
     {
-      const kernels::GatherKernel kernel = gather_kernel();
+      kernels::GatherKernel kernel = gather_kernel();
+      std::vector<double>& bin_moved_sq = shares.of_step(-1, thread).bin_moved_sq;
+      bin_moved_sq.assign(height_bins_, 0.0);
+      kernel.bin_moved_sq = bin_moved_sq.data();
       kernels::StepTally opening;
       DisplacementBins& bins = shares.of_step(-1, thread).bins;
       bins.reset(height_bins_, height_bin_width_);
@@ -518,6 +542,8 @@ void Simulation::run(std::int64_t steps) {
     }
     sync->arrive_and_wait(spin);
     kernels::StepTally total = shares.total(-1, team);
+    std::vector<double> near_reach;  // TallyShares::near_reach of the last drift
+    shares.near_reach(-1, team, near_reach);
     DisplacementBins all_bins;
     // Whether the last drift binned the displacements: the opening one always, a step's drift
     // once the largest displacement is near the absolute bound (kBinFrom), below which the
@@ -580,6 +606,7 @@ void Simulation::run(std::int64_t steps) {
         sync->arrive_and_wait(spin);
         if (failed()) break;
         reach_sq = kInfinity;  // the imported touching flags are of the positions before
+        near_reach.assign(height_bins_, kInfinity);  // of the bins before
         now_sq = 0.0;
         now_motion = RelativeMotion{};
       }
@@ -595,6 +622,7 @@ void Simulation::run(std::int64_t steps) {
       kernels::StepTally tally;
       kernels::PairKernel pairs = pair_kernel();
       pairs.reach = std::sqrt(reach_sq) + kReachMargin;  // infinite for a full pass
+      pairs.near_reach = near_reach.data();
       pairs.relative_reach =
           full_pass ? kInfinity : reach_motion.reach(max_contact_) + kReachMargin;
       const kernels::RowBlock block = balance.block(list_.row_start, thread);
@@ -609,9 +637,11 @@ void Simulation::run(std::int64_t steps) {
       // first, while those blocks may still be in their pass; the others once it is over.
       passes->publish(thread, static_cast<std::uint64_t>(s + 1));
       auto gather_from = std::chrono::steady_clock::now();
-      const kernels::GatherKernel gather = gather_kernel();
+      kernels::GatherKernel gather = gather_kernel();
       const bool open_next_step = s + 1 < steps;
       TallyShare& share = shares.of_step(s, thread);
+      share.bin_moved_sq.assign(height_bins_, 0.0);
+      gather.bin_moved_sq = share.bin_moved_sq.data();
       const bool bin_now = relative && now_sq > kBinFrom * kBinFrom * half_skin * half_skin;
       share.bins.reset(height_bins_, height_bin_width_);
       DisplacementBins* bins = bin_now ? &share.bins : nullptr;
@@ -633,6 +663,7 @@ void Simulation::run(std::int64_t steps) {
       sync->arrive_and_wait(spin);
       // Every thread the same, so all take the same branches.
       total = shares.total(s, team);
+      shares.near_reach(s, team, near_reach);
       binned = bin_now;
       if (binned) motion = shares.relative_motion(s, team, all_bins);
       if ((state_.step + s + 1) % RowBalance::kInterval == 0) {

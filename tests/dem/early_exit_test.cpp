@@ -92,5 +92,47 @@ TEST(PairPassEarlyExit, HeadOnPairMeetingLateInTheListsLifeRebounds) {
   EXPECT_EQ(simulation.touching_pairs(), 0u);
 }
 
+TEST(PairPassEarlyExit, PartnerFromTheHeightBinAboveIsMet) {
+  // The row bound takes the partners' displacements per height bin (dem/force_kernel.h): the
+  // largest in the row's own bin and the bins next to it. Sphere a rests (but for free fall)
+  // in the bin below b's (c, far to the side, sets the bins' origin: a is 1.5 d above it, b
+  // 2.7 d, with bins 1.55 d wide), and b falls onto it from a gap of 0.2 d at speed 2: the pair
+  // touches after 0.1 tau, with b 0.2 d from where the list was built (below the rebuild
+  // threshold 0.25 d) and a only 0.005 d. The pair is in a's row (lower in the order); a bound
+  // from a's own bin alone (a and c: 0.005 d each) would skip it, and b would sink into a.
+  SceneConfig scene = paper_scene(12.0, 2);
+  scene.neighbor.skin = 0.5;
+  Sphere a, b, c;
+  c.position = Eigen::Vector3d(2.0, 3.5, 6.0);
+  a.position = Eigen::Vector3d(6.0, 5.0, 6.0);
+  b.position = Eigen::Vector3d(6.0, 6.2, 6.0);
+  b.velocity = Eigen::Vector3d(0.0, -2.0, 0.0);
+  const State start = make_state(scene, {a, b, c}, false);
+  Simulation simulation(start, 1, InstabilityLimits{});
+  std::int64_t first_touch = -1;
+  for (std::int64_t step = 1; step <= 3000 && first_touch < 0; ++step) {
+    simulation.advance(1);
+    ASSERT_EQ(simulation.touching_pairs(), brute_force_touching(start, simulation.particles()))
+        << "step " << step;
+    if (simulation.touching_pairs() > 0) first_touch = step;
+  }
+  ASSERT_GT(first_touch, 0);
+  EXPECT_EQ(simulation.neighbor_rebuilds(), 0);  // the list built at the start found it
+  EXPECT_NEAR(simulation.time(), 0.1, 0.01);     // 0.2 d closed at speed 2
+  simulation.advance(300);                       // through the contact (~ 60 steps)
+  const Particles& p = simulation.particles();
+  Eigen::Vector3d v_a, v_b;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    if (p.id[k] == 0) v_a = p.velocity[k];
+    if (p.id[k] == 1) v_b = p.velocity[k];
+  }
+  // They rebound (uniform gravity does not change the relative motion): b separates from a at
+  // e_n = 0.5 times the approach speed 2. The calibrated restitution is exact within 0.5 %;
+  // 0.02 is four times that of the rebound speed 1. Had the pass missed them, b would be
+  // inside a, still approaching at 2.
+  EXPECT_NEAR(v_b.y() - v_a.y(), 1.0, 0.02);
+  EXPECT_EQ(simulation.touching_pairs(), 0u);
+}
+
 }  // namespace
 }  // namespace chuteflow::dem
