@@ -336,8 +336,9 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
 
 /// The block's list entries without rolling resistance, last first; `batch` is scratch space.
 /// Whether a listed pair touches is close to a coin toss, so the entries are compacted without
-/// a branch: each is written at the batch's end, which advances only for a touching pair. The
-/// touching ones then get the rest of their data.
+/// a branch: each is written at the batch's end (with its branch vector, which the law needs),
+/// and the end advances only for a touching pair. The touching ones then get the rest of their
+/// data.
 [[gnu::flatten]] inline void pair_rows(const PairKernel& kernel, RowBlock block,
                                        ContactBatch& batch, StepTally& tally) {
   // The arrays in locals: the stores to the batch and the byte-wide touching flags may alias
@@ -383,26 +384,25 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
         const SphereRecord& sphere_j = sphere[j];
         const Eigen::Vector3d branch = x_i - sphere_j.position + shifts[image[k]];
         const double r_sum = r_i + sphere_j.radius;
-        const bool touch = branch.squaredNorm() < r_sum * r_sum;
+        const double distance_sq = branch.squaredNorm();
+        const bool touch = distance_sq < r_sum * r_sum;
         // A contact that just ended (rare, so predictable): its history goes with it.
         if (!touch & (touching[k] != 0)) end_contact(kernel, k);
         batch.slot[count] = k;
         batch.partner[count] = j;
+        batch.branch_x[count] = branch.x();
+        batch.branch_y[count] = branch.y();
+        batch.branch_z[count] = branch.z();
+        batch.distance_sq[count] = distance_sq;
+        batch.radius_sum[count] = r_sum;
         count += touch ? 1 : 0;
       }
       const bool row_done = k >= chunk;  // stopped at an entry that cannot touch
-      // The touching ones again: the partner's records are in the cache by now.
+      // The rest of the touching ones' data: the partner's records are in the cache by now.
       for (int c = first; c < count; ++c) {
         const std::int32_t j = batch.partner[c];
         const std::int32_t k = batch.slot[c];
-        const SphereRecord& sphere_j = sphere[j];
-        const Eigen::Vector3d branch = x_i - sphere_j.position + shifts[image[k]];
-        const double r_j = sphere_j.radius;
-        batch.branch_x[c] = branch.x();
-        batch.branch_y[c] = branch.y();
-        batch.branch_z[c] = branch.z();
-        batch.distance_sq[c] = branch.squaredNorm();
-        batch.radius_sum[c] = r_i + r_j;
+        const double r_j = sphere[j].radius;
         batch.radius_product[c] = r_i * r_j;
         const MotionRecord& motion_j = motion[j];
         batch.mass_i[c] = m_i;
