@@ -606,7 +606,6 @@ void Simulation::run(std::int64_t steps) {
         sync->arrive_and_wait(spin);
         if (failed()) break;
         reach_sq = kInfinity;  // the imported touching flags are of the positions before
-        near_reach.assign(height_bins_, kInfinity);  // of the bins before
         now_sq = 0.0;
         now_motion = RelativeMotion{};
       }
@@ -614,6 +613,9 @@ void Simulation::run(std::int64_t steps) {
       // passes since the last full one, this one included (monotone, so every pair that
       // touched at one of them is still within the bound); a full pass after each build.
       const bool full_pass = std::isinf(reach_sq);
+      // A full pass sees every entry: no bound from the partners' bins either (which, after a
+      // rebuild, are also of the bins before).
+      if (full_pass) near_reach.assign(height_bins_, kInfinity);
       if (!full_pass) {
         reach_sq = std::max(reach_sq, now_sq);
         reach_motion = running_max(reach_motion, now_motion);

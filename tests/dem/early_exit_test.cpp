@@ -134,5 +134,27 @@ TEST(PairPassEarlyExit, PartnerFromTheHeightBinAboveIsMet) {
   EXPECT_EQ(simulation.touching_pairs(), 0u);
 }
 
+TEST(PairPassEarlyExit, FirstPassOfARestoredStateSeesEveryEntry) {
+  // A State's contacts belong to the positions it was taken at, and a restored Simulation's
+  // displacement maxima start afresh, so its first pass must see every entry: here a stored
+  // contact whose pair has since parted (gap 0.3 d, both spheres where the list was built).
+  // A bound from the displacements (per height bin or of all: about 0.0001 d after one step)
+  // would skip the entry and keep the stale contact and its spring.
+  SceneConfig scene = paper_scene(12.0, 2);
+  scene.neighbor.skin = 0.5;
+  Sphere a, b;
+  a.position = Eigen::Vector3d(5.0, 5.0, 6.0);
+  b.position = Eigen::Vector3d(6.3, 5.0, 6.0);
+  State start = make_state(scene, {a, b}, false);
+  start.list_reference_position = start.particles.position;
+  start.contacts = {Contact{0, 1, Eigen::Vector3d(1e-3, 0.0, 0.0), Eigen::Vector3d::Zero()}};
+  Simulation simulation(start, 1, InstabilityLimits{});
+  ASSERT_EQ(simulation.touching_pairs(), 1u);  // as stored
+  simulation.advance(1);
+  EXPECT_EQ(simulation.touching_pairs(), brute_force_touching(start, simulation.particles()));
+  EXPECT_EQ(simulation.touching_pairs(), 0u);
+  EXPECT_TRUE(simulation.state().contacts.empty());
+}
+
 }  // namespace
 }  // namespace chuteflow::dem
