@@ -355,11 +355,7 @@ void Simulation::set_theta(double theta_rad) {
 
 void Simulation::advance(std::int64_t steps) {
   if (steps <= 0) return;
-  if (law_.params().rolling_friction > 0.0) {
-    run<true>(steps);
-  } else {
-    run<false>(steps);
-  }
+  run(steps);
 }
 
 kernels::PairKernel Simulation::pair_kernel() {
@@ -485,8 +481,9 @@ RelativeMotion running_max(const RelativeMotion& a, const RelativeMotion& b) {
 
 }  // namespace
 
-template <bool kRolling>
 void Simulation::run(std::int64_t steps) {
+  // The kernels take the rolling-resistance variant of the pass and gather from this.
+  const bool rolling = law_.params().rolling_friction > 0.0;
   const auto n = static_cast<std::int64_t>(state_.particles.size());
   const double half_skin = 0.5 * state_.scene.neighbor.skin;
   TallyShares shares(threads_);
@@ -628,7 +625,7 @@ void Simulation::run(std::int64_t steps) {
       pairs.relative_reach =
           full_pass ? kInfinity : reach_motion.reach(max_contact_) + kReachMargin;
       const kernels::RowBlock block = balance.block(list_.row_start, thread);
-      kernels::pair_pass(pairs, block, kRolling, batch, tally);
+      kernels::pair_pass(pairs, block, rolling, batch, tally);
       if (full_pass) {  // its touching flags are exact: the maxima count from here
         reach_sq = now_sq;
         reach_motion = now_motion;
@@ -649,14 +646,14 @@ void Simulation::run(std::int64_t steps) {
       DisplacementBins* bins = bin_now ? &share.bins : nullptr;
       using kernels::Sweep;
       if (block.first == 0) {
-        kernels::gather_sweep(gather, block, kRolling, Sweep::kAll, open_next_step, tally, bins);
+        kernels::gather_sweep(gather, block, rolling, Sweep::kAll, open_next_step, tally, bins);
       } else {
-        kernels::gather_sweep(gather, block, kRolling, Sweep::kUnlisted, open_next_step, tally,
+        kernels::gather_sweep(gather, block, rolling, Sweep::kUnlisted, open_next_step, tally,
                               bins);
         busy_seconds += seconds_since(gather_from);
         passes->wait_for_earlier(thread, static_cast<std::uint64_t>(s + 1), spin);
         gather_from = std::chrono::steady_clock::now();
-        kernels::gather_sweep(gather, block, kRolling, Sweep::kListed, open_next_step, tally,
+        kernels::gather_sweep(gather, block, rolling, Sweep::kListed, open_next_step, tally,
                               bins);
       }
       busy_seconds += seconds_since(gather_from);

@@ -120,7 +120,6 @@ class Simulation {
   /// Contacts by particle id, for a State (checkpoints), and back into the current list.
   std::vector<Contact> export_contacts() const;
   void import_contacts(const std::vector<Contact>& contacts);
-  template <bool kRolling>
   void run(std::int64_t steps);
   kernels::PairKernel pair_kernel();
   kernels::GatherKernel gather_kernel();
@@ -141,7 +140,7 @@ class Simulation {
   NeighborList list_;
   std::vector<kernels::PairRecord> pair_;     // per pair: spring, force
   std::vector<Eigen::Vector3d> cross_lever_;  // per pair, n x F of cross pairs
-  std::vector<Eigen::Vector3d> rolling_;      // per pair, rolling torque on i (kRolling only)
+  std::vector<Eigen::Vector3d> rolling_;      // per pair, rolling torque on i (with rolling friction only)
   std::vector<std::uint8_t> touching_;        // per pair
   // The early exit of the pair pass (dem/force_kernel.h): per particle, the largest squared
   // displacement since the list's build; and the largest of any particle since the last pass
