@@ -32,43 +32,31 @@ template <Rule kRule>
 }
 
 [[gnu::target_clones("avx2", "default"), gnu::flatten]] void pair_pass(
-    const PairKernel& kernel, RowBlock block, bool rolling, ContactBatch& batch,
-    StepTally& tally) {
+    const PairKernel& kernel, RowBlock rows, std::int64_t block_last, bool rolling,
+    ContactBatch& batch, StepTally& tally) {
   if (rolling) {
-    pair_rows_rolling(kernel, block, tally);
+    pair_rows_rolling(kernel, rows, block_last, tally);
   } else {
-    pair_rows(kernel, block, batch, tally);
+    pair_rows(kernel, rows, block_last, batch, tally);
   }
 }
 
-namespace {
-
-template <bool kRolling>
-[[gnu::always_inline]] inline void gather_sweep_of(const GatherKernel& kernel, RowBlock block,
-                                                   Sweep sweep, bool open_next_step,
-                                                   StepTally& tally, DisplacementBins* bins) {
-  switch (sweep) {
-    case Sweep::kAll:
-      gather_block<kRolling, Sweep::kAll>(kernel, block, open_next_step, tally, bins);
-      break;
-    case Sweep::kUnlisted:
-      gather_block<kRolling, Sweep::kUnlisted>(kernel, block, open_next_step, tally, bins);
-      break;
-    case Sweep::kListed:
-      gather_block<kRolling, Sweep::kListed>(kernel, block, open_next_step, tally, bins);
-      break;
+[[gnu::target_clones("avx2", "default")]] void cross_pass(const GatherKernel& kernel,
+                                                          RowBlock block, bool rolling) {
+  if (rolling) {
+    add_cross_pairs<true>(kernel, block);
+  } else {
+    add_cross_pairs<false>(kernel, block);
   }
 }
-
-}  // namespace
 
 [[gnu::target_clones("avx2", "default"), gnu::flatten]] void gather_sweep(
-    const GatherKernel& kernel, RowBlock block, bool rolling, Sweep sweep, bool open_next_step,
+    const GatherKernel& kernel, RowBlock block, bool rolling, bool open_next_step,
     StepTally& tally, DisplacementBins* bins) {
   if (rolling) {
-    gather_sweep_of<true>(kernel, block, sweep, open_next_step, tally, bins);
+    gather_block<true>(kernel, block, open_next_step, tally, bins);
   } else {
-    gather_sweep_of<false>(kernel, block, sweep, open_next_step, tally, bins);
+    gather_block<false>(kernel, block, open_next_step, tally, bins);
   }
 }
 

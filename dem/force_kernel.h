@@ -26,8 +26,11 @@
 // has closed at most spread + strain (g + r_i + r_j)), and a row ends at the smaller of the
 // two: once a list has lived through much mean flow, D_i + D is large but the relative motion
 // is not.
-// gather_particle takes a particle's sums, adds its cross pairs (rows before its block, in
-// descending order), its base contacts and gravity, then applies the closing half kick.
+// The rows of a block that list partners in later blocks are the first the pass meets; once
+// they are done (rows_listing_later_blocks), the later blocks' threads may go on: each adds
+// the cross pairs left for its particles (add_cross_pairs, rows before its block, in
+// descending order) and then gathers. gather_particle takes a particle's sums, its base
+// contacts and gravity, then applies the closing half kick.
 //
 // Why the results do not depend on the thread count: every particle's sum runs over its pairs
 // in descending list position (its own row first, then the rows before it, nearest first). A
@@ -267,13 +270,12 @@ inline void end_contact(const PairKernel& kernel, std::int32_t k) {
 /// in the order of the pass, and stores each in its pair's record. A row's contacts are
 /// consecutive in the batch, and no partner is the row's particle (j > i): the row's sum
 /// stays in registers until the row changes, the same additions in the same order.
-inline void scatter_batch(const PairKernel& kernel, const ContactBatch& batch, RowBlock block,
-                          StepTally& tally) {
+inline void scatter_batch(const PairKernel& kernel, const ContactBatch& batch,
+                          std::int64_t block_last, StepTally& tally) {
   ContactSum* const sum = kernel.sums->sum.data();
   PairRecord* const pair = kernel.pair;
   Eigen::Vector3d* const cross_lever = kernel.cross_lever;
   std::uint8_t* const touching = kernel.touching;
-  const std::int64_t block_last = block.last;
   double max_overlap = tally.max_overlap;
   std::int64_t large_overlaps = tally.large_overlaps;
   std::int32_t row = -1;
@@ -309,10 +311,10 @@ inline void scatter_batch(const PairKernel& kernel, const ContactBatch& batch, R
 }
 
 /// Evaluates and scatters the batch, then empties it.
-inline void flush_batch(const PairKernel& kernel, ContactBatch& batch, RowBlock block,
+inline void flush_batch(const PairKernel& kernel, ContactBatch& batch, std::int64_t block_last,
                         StepTally& tally) {
   evaluate_batch(*kernel.law, kernel.dt, batch);
-  scatter_batch(kernel, batch, block, tally);
+  scatter_batch(kernel, batch, block_last, tally);
   batch.count = 0;
 }
 
@@ -334,13 +336,15 @@ inline float float_no_smaller(double x) {
 /// How far ahead of the touch test (in list entries) pair_rows prefetches the pair records.
 inline constexpr std::int32_t kPrefetchDistance = 24;
 
-/// The block's list entries without rolling resistance, last first; `batch` is scratch space.
+/// The entries of rows [rows.first, rows.last) of the block that ends at `block_last`, without
+/// rolling resistance, last first; `batch` is scratch space.
 /// Whether a listed pair touches is close to a coin toss, so the entries are compacted without
 /// a branch: each is written at the batch's end (with its branch vector, which the law needs),
 /// and the end advances only for a touching pair. The touching ones then get the rest of their
 /// data.
-[[gnu::flatten]] inline void pair_rows(const PairKernel& kernel, RowBlock block,
-                                       ContactBatch& batch, StepTally& tally) {
+[[gnu::flatten]] inline void pair_rows(const PairKernel& kernel, RowBlock rows,
+                                       std::int64_t block_last, ContactBatch& batch,
+                                       StepTally& tally) {
   // The arrays in locals: the stores to the batch and the byte-wide touching flags may alias
   // anything, and would make the compiler reload every pointer of the kernel per entry.
   const SphereRecord* const sphere = kernel.sphere;
@@ -353,7 +357,7 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
   const std::uint8_t* const touching = kernel.touching;
   const ImageShifts& shifts = *kernel.shifts;
   batch.count = 0;
-  for (std::int64_t i = block.last - 1; i >= block.first; --i) {
+  for (std::int64_t i = rows.last - 1; i >= rows.first; --i) {
     const Eigen::Vector3d x_i = sphere[i].position;
     const double r_i = sphere[i].radius;
     const Eigen::Vector3d v_i = motion[i].velocity;
@@ -367,7 +371,7 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
          chunk_end -= ContactBatch::kCapacity) {
       const std::int32_t chunk = std::max(row_first, chunk_end - ContactBatch::kCapacity);
       if (batch.count + (chunk_end - chunk) > ContactBatch::kCapacity) {
-        flush_batch(kernel, batch, block, tally);
+        flush_batch(kernel, batch, block_last, tally);
       }
       const int first = batch.count;
       int count = first;
@@ -425,14 +429,14 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
       if (row_done) break;
     }
   }
-  flush_batch(kernel, batch, block, tally);
+  flush_batch(kernel, batch, block_last, tally);
 }
 
-/// The block's list entries with rolling resistance, last first, one contact at a time.
-[[gnu::flatten]] inline void pair_rows_rolling(const PairKernel& kernel, RowBlock block,
-                                               StepTally& tally) {
+/// pair_rows with rolling resistance, one contact at a time.
+[[gnu::flatten]] inline void pair_rows_rolling(const PairKernel& kernel, RowBlock rows,
+                                               std::int64_t block_last, StepTally& tally) {
   ContactSums& sums = *kernel.sums;
-  for (std::int64_t i = block.last - 1; i >= block.first; --i) {
+  for (std::int64_t i = rows.last - 1; i >= rows.first; --i) {
     const Eigen::Vector3d x_i = kernel.sphere[i].position;
     const double r_i = kernel.sphere[i].radius;
     const Eigen::Vector3d v_i = kernel.motion[i].velocity;
@@ -467,7 +471,7 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
       sums.sum[i].force += result.force_on_i;
       sums.sum[i].lever += lever;
       sums.rolling[i] += result.rolling_torque_on_i;
-      if (j < block.last) {
+      if (j < block_last) {
         sums.sum[j].force -= result.force_on_i;
         sums.sum[j].lever += lever;
         sums.rolling[j] -= result.rolling_torque_on_i;
@@ -504,22 +508,41 @@ inline void kick_drift(const GatherKernel& kernel, std::int64_t i, StepTally& ta
   if (bins != nullptr) bins->add(box, kernel.height_bin[i], moved);
 }
 
-/// Whether particle i of the block is a partner in rows before the block: their pair pass reads
-/// it and may leave it cross pairs, so its gather waits for that pass.
-inline bool listed_before_block(const GatherKernel& kernel, RowBlock block, std::int64_t i) {
-  const std::int32_t first = kernel.incoming_start[i];
-  return first < kernel.incoming_start[i + 1] &&
-         kernel.incoming_slot[first] < kernel.row_start[block.first];
+/// Adds to the sums of the block's particles the cross pairs that rows before the block left
+/// them, each particle's in descending list position: the additions its gather would make if
+/// the rows were one block. The records come from another core's cache; a short loop of
+/// independent loads keeps many of them in flight.
+template <bool kRolling>
+inline void add_cross_pairs(const GatherKernel& kernel, RowBlock block) {
+  ContactSums& sums = *kernel.sums;
+  const std::int32_t block_first_pair = kernel.row_start[block.first];
+  for (std::int64_t i = block.first; i < block.last; ++i) {
+    // The incoming list is in ascending list position: the cross pairs are its first entries.
+    const std::int32_t incoming_first = kernel.incoming_start[i];
+    const std::int32_t incoming_last = kernel.incoming_start[i + 1];
+    std::int32_t cross_end = incoming_first;
+    while (cross_end < incoming_last && kernel.incoming_slot[cross_end] < block_first_pair) {
+      ++cross_end;
+    }
+    if (cross_end == incoming_first) continue;
+    ContactSum sum = sums.sum[i];
+    for (std::int32_t s = cross_end - 1; s >= incoming_first; --s) {
+      const std::int32_t k = kernel.incoming_slot[s];
+      if (!kernel.touching[k]) continue;
+      sum.force -= kernel.pair[k].force;
+      sum.lever += kernel.cross_lever[k];
+      if constexpr (kRolling) sums.rolling[i] -= kernel.rolling[k];
+    }
+    sums.sum[i] = sum;
+  }
 }
 
-/// Particle i of the block: its sums (emptied for the next step), the cross pairs from rows
-/// before the block in descending list position, its base contacts and gravity; then the
-/// closing kick.
-/// `listed`: listed_before_block(kernel, block, i), which the caller has decided already.
+/// Particle i: its sums (emptied for the next step; add_cross_pairs has been), its base
+/// contacts and gravity; then the closing kick.
 template <bool kRolling>
-[[gnu::flatten]] inline void gather_particle(const GatherKernel& kernel, RowBlock block,
-                                             std::int64_t i, bool listed, bool open_next_step,
-                                             StepTally& tally, DisplacementBins* bins,
+[[gnu::flatten]] inline void gather_particle(const GatherKernel& kernel, std::int64_t i,
+                                             bool open_next_step, StepTally& tally,
+                                             DisplacementBins* bins,
                                              DisplacementBins::OpenBox& box) {
   ContactSums& sums = *kernel.sums;
   Eigen::Vector3d force = sums.sum[i].force;
@@ -529,20 +552,6 @@ template <bool kRolling>
   if constexpr (kRolling) {
     rolling_sum = sums.rolling[i];
     sums.rolling[i].setZero();
-  }
-  // The incoming list is in ascending list position: the cross pairs, those before the block's
-  // first entry, are its first entries.
-  const std::int32_t block_first_pair = kernel.row_start[block.first];
-  const std::int32_t incoming_first = kernel.incoming_start[i];
-  const std::int32_t incoming_last = kernel.incoming_start[i + 1];
-  if (listed) {
-    for (std::int32_t s = incoming_last - 1; s >= incoming_first; --s) {
-      const std::int32_t k = kernel.incoming_slot[s];
-      if (k >= block_first_pair || !kernel.touching[k]) continue;
-      force -= kernel.pair[k].force;
-      lever_sum += kernel.cross_lever[k];
-      if constexpr (kRolling) rolling_sum -= kernel.rolling[k];
-    }
   }
   const double r_i = kernel.sphere[i].radius;
   const Eigen::Vector3d x_i = kernel.sphere[i].position;
@@ -598,36 +607,43 @@ template <bool kRolling>
   if (open_next_step) kick_drift(kernel, i, tally, bins, box);
 }
 
-/// Which particles of a block a gather sweep takes: all (the first block, which no earlier block
-/// lists), or those that no earlier block lists, or only those (listed_before_block).
-enum class Sweep { kAll, kUnlisted, kListed };
-
-/// gather_particle over the block's particles of one sweep, in ascending order.
-template <bool kRolling, Sweep kSweep>
+/// gather_particle over the block's particles, in ascending order.
+template <bool kRolling>
 [[gnu::flatten]] inline void gather_block(const GatherKernel& kernel, RowBlock block,
                                           bool open_next_step, StepTally& tally,
                                           DisplacementBins* bins) {
   // Locals, which no pointer of the kernel can alias, so that they stay in registers.
   DisplacementBins::OpenBox box;
-  StepTally sweep_tally = tally;
+  StepTally block_tally = tally;
   for (std::int64_t i = block.first; i < block.last; ++i) {
-    // The first block's particles are listed by no earlier row (its first entry is the list's).
-    const bool listed = kSweep != Sweep::kAll && listed_before_block(kernel, block, i);
-    if (kSweep != Sweep::kAll && listed != (kSweep == Sweep::kListed)) continue;
-    gather_particle<kRolling>(kernel, block, i, listed, open_next_step, sweep_tally, bins, box);
+    gather_particle<kRolling>(kernel, i, open_next_step, block_tally, bins, box);
   }
-  tally = sweep_tally;
+  tally = block_tally;
   if (bins != nullptr) bins->flush(box);
 }
 
-/// The step's kernels as Simulation runs them: pair_rows (or pair_rows_rolling) over a block,
-/// and gather_block of one sweep. Compiled, like evaluate_batch, for AVX2 and for baseline
-/// x86-64 and picked at load time (the AVX2 clone has three-operand instructions and fewer
-/// register copies); both give the same bits, as neither contracts into FMA.
-void pair_pass(const PairKernel& kernel, RowBlock block, bool rolling, ContactBatch& batch,
-               StepTally& tally);
-void gather_sweep(const GatherKernel& kernel, RowBlock block, bool rolling, Sweep sweep,
-                  bool open_next_step, StepTally& tally, DisplacementBins* bins);
+/// The step's kernels as Simulation runs them: pair_rows (or pair_rows_rolling) over rows of a
+/// block, add_cross_pairs and gather_block over a block. Compiled, like evaluate_batch, for AVX2
+/// and for baseline x86-64 and picked at load time (the AVX2 clone has three-operand
+/// instructions and fewer register copies); both give the same bits, as neither contracts into
+/// FMA.
+void pair_pass(const PairKernel& kernel, RowBlock rows, std::int64_t block_last, bool rolling,
+               ContactBatch& batch, StepTally& tally);
+void cross_pass(const GatherKernel& kernel, RowBlock block, bool rolling);
+void gather_sweep(const GatherKernel& kernel, RowBlock block, bool rolling, bool open_next_step,
+                  StepTally& tally, DisplacementBins* bins);
+
+/// The rows of the block that may list a partner in a later block, [split, block.last): those
+/// from the row holding the lowest slot whose partner is block.last or beyond. The pass meets
+/// them first (it runs from the last row), so a later block may start its gather once they are
+/// done: the rest of the pass reads and writes nothing of a later block's particles.
+inline RowBlock rows_listing_later_blocks(const NeighborList& list, RowBlock block) {
+  const std::int32_t lowest = list.lowest_slot_from[static_cast<std::size_t>(block.last)];
+  // The row whose entries [row_start[i], row_start[i + 1]) hold that slot.
+  const auto after = std::upper_bound(list.row_start.begin(), list.row_start.end(), lowest);
+  const std::int64_t row = (after - list.row_start.begin()) - 1;
+  return {std::clamp(row, block.first, block.last), block.last};
+}
 
 /// The bins of the displacements of particles [first, last) as they are (their drift is done).
 inline void bin_displacements(const GatherKernel& kernel, std::int64_t first, std::int64_t last,

@@ -219,6 +219,13 @@ void build_incoming(std::size_t n, NeighborList& list) {
   for (std::size_t k = 0; k < list.partner.size(); ++k) {
     list.incoming_slot[fill[list.partner[k]]++] = static_cast<std::int32_t>(k);
   }
+  const auto pairs = static_cast<std::int32_t>(list.partner.size());
+  list.lowest_slot_from.assign(n + 1, pairs);
+  for (std::size_t j = n; j-- > 0;) {
+    const std::int32_t first = list.incoming_start[j];
+    const std::int32_t own = first < list.incoming_start[j + 1] ? list.incoming_slot[first] : pairs;
+    list.lowest_slot_from[j] = std::min(own, list.lowest_slot_from[j + 1]);
+  }
 }
 
 void build_base_pairs(std::span<const Eigen::Vector3d> position, std::span<const double> radius,

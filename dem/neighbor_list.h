@@ -55,6 +55,9 @@ struct NeighborList {
   std::vector<float> gap;  // surface gap at the build, rounded down to a float; rows descending
   std::vector<std::int32_t> incoming_start;  // N + 1
   std::vector<std::int32_t> incoming_slot;   // slots where the particle is j, ascending
+  // N + 1: the lowest slot whose partner is the particle or a later one (pair_count() past the
+  // last), so that the rows before that slot's row list no partner from the particle on
+  std::vector<std::int32_t> lowest_slot_from;
   std::vector<std::int32_t> base_start;      // N + 1
   std::vector<std::int32_t> base_partner;    // base sphere index
   std::vector<std::uint8_t> base_image;

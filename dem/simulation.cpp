@@ -625,18 +625,25 @@ void Simulation::run(std::int64_t steps) {
       pairs.relative_reach =
           full_pass ? kInfinity : reach_motion.reach(max_contact_) + kReachMargin;
       const kernels::RowBlock block = balance.block(list_.row_start, thread);
-      kernels::pair_pass(pairs, block, rolling, batch, tally);
+      // The rows that list later blocks' particles first; then those threads may go on.
+      const kernels::RowBlock listing = kernels::rows_listing_later_blocks(list_, block);
+      kernels::pair_pass(pairs, listing, block.last, rolling, batch, tally);
+      passes->publish(thread, static_cast<std::uint64_t>(s + 1));
+      kernels::pair_pass(pairs, {block.first, listing.first}, block.last, rolling, batch, tally);
       if (full_pass) {  // its touching flags are exact: the maxima count from here
         reach_sq = now_sq;
         reach_motion = now_motion;
       }
       busy_seconds += seconds_since(pass_from);
       // The gather drifts this block's particles and reads the cross pairs left by the blocks
-      // before it (later blocks never read this one). Particles that no earlier block lists go
-      // first, while those blocks may still be in their pass; the others once it is over.
-      passes->publish(thread, static_cast<std::uint64_t>(s + 1));
-      auto gather_from = std::chrono::steady_clock::now();
+      // before it (later blocks never read this one): both wait for those blocks' rows that
+      // list this block.
       kernels::GatherKernel gather = gather_kernel();
+      if (block.first > 0) {
+        passes->wait_for_earlier(thread, static_cast<std::uint64_t>(s + 1), spin);
+      }
+      const auto gather_from = std::chrono::steady_clock::now();
+      if (block.first > 0) kernels::cross_pass(gather, block, rolling);
       const bool open_next_step = s + 1 < steps;
       TallyShare& share = shares.of_step(s, thread);
       share.bin_moved_sq.assign(height_bins_, 0.0);
@@ -644,18 +651,7 @@ void Simulation::run(std::int64_t steps) {
       const bool bin_now = relative && now_sq > kBinFrom * kBinFrom * half_skin * half_skin;
       share.bins.reset(height_bins_, height_bin_width_);
       DisplacementBins* bins = bin_now ? &share.bins : nullptr;
-      using kernels::Sweep;
-      if (block.first == 0) {
-        kernels::gather_sweep(gather, block, rolling, Sweep::kAll, open_next_step, tally, bins);
-      } else {
-        kernels::gather_sweep(gather, block, rolling, Sweep::kUnlisted, open_next_step, tally,
-                              bins);
-        busy_seconds += seconds_since(gather_from);
-        passes->wait_for_earlier(thread, static_cast<std::uint64_t>(s + 1), spin);
-        gather_from = std::chrono::steady_clock::now();
-        kernels::gather_sweep(gather, block, rolling, Sweep::kListed, open_next_step, tally,
-                              bins);
-      }
+      kernels::gather_sweep(gather, block, rolling, open_next_step, tally, bins);
       busy_seconds += seconds_since(gather_from);
       share.tally = tally;
       share.busy_seconds = busy_seconds;

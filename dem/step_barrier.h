@@ -90,22 +90,23 @@ class StepBarrier {
   alignas(64) std::atomic<int> sleepers_{0};
 };
 
-/// Each thread's count of finished pair passes. A thread's gather needs only the passes of the
-/// threads before it (they read its particles and leave it their cross pairs), so it waits for
-/// those alone, and the first thread never waits mid-step.
+/// Each thread's count of pair passes that are done with the rows listing later blocks'
+/// particles (kernels::rows_listing_later_blocks, the first rows of a pass). A thread's gather
+/// needs only those rows of the threads before it (they read its particles and leave it their
+/// cross pairs), so it waits for them alone, and the first thread never waits mid-step.
 class PassProgress {
  public:
   explicit PassProgress(int team) : done_(static_cast<std::size_t>(team)) {}
   PassProgress(const PassProgress&) = delete;
   PassProgress& operator=(const PassProgress&) = delete;
 
-  /// Thread `thread` has finished `passes` pair passes (release: its records are visible).
+  /// Thread `thread` is that far in `passes` pair passes (release: its records are visible).
   void publish(int thread, std::uint64_t passes) {
     done_[thread].passes.store(passes);  // seq_cst: against a waiter registering as sleeper
     if (sleepers_.load() > 0) done_[thread].passes.notify_all();
   }
 
-  /// Waits until every thread before `thread` has finished `passes` pair passes.
+  /// Waits until every thread before `thread` is that far in `passes` pair passes.
   void wait_for_earlier(int thread, std::uint64_t passes, SpinBudget& budget) {
     for (int earlier = 0; earlier < thread; ++earlier) {
       std::atomic<std::uint64_t>& done = done_[earlier].passes;
