@@ -29,8 +29,8 @@
 // The rows of a block that list partners in later blocks are the first the pass meets; once
 // they are done (rows_listing_later_blocks), the later blocks' threads may go on: each adds
 // the cross pairs left for its particles (add_cross_pairs, rows before its block, in
-// descending order) and then gathers. gather_particle takes a particle's sums, its base
-// contacts and gravity, then applies the closing half kick.
+// descending order) and then gathers (gather_block: a particle's sums, its base contacts and
+// gravity, then the closing half kick, in SIMD lanes across particles).
 //
 // Why the results do not depend on the thread count: every particle's sum runs over its pairs
 // in descending list position (its own row first, then the rows before it, nearest first). A
@@ -537,89 +537,14 @@ inline void add_cross_pairs(const GatherKernel& kernel, RowBlock block) {
   }
 }
 
-/// Particle i: its sums (emptied for the next step; add_cross_pairs has been), its base
-/// contacts and gravity; then the closing kick.
-template <bool kRolling>
-[[gnu::flatten]] inline void gather_particle(const GatherKernel& kernel, std::int64_t i,
-                                             bool open_next_step, StepTally& tally,
-                                             DisplacementBins* bins,
-                                             DisplacementBins::OpenBox& box) {
-  ContactSums& sums = *kernel.sums;
-  Eigen::Vector3d force = sums.sum[i].force;
-  Eigen::Vector3d lever_sum = sums.sum[i].lever;
-  Eigen::Vector3d rolling_sum = Eigen::Vector3d::Zero();
-  sums.sum[i] = ContactSum{};
-  if constexpr (kRolling) {
-    rolling_sum = sums.rolling[i];
-    sums.rolling[i].setZero();
-  }
-  const double r_i = kernel.sphere[i].radius;
-  const Eigen::Vector3d x_i = kernel.sphere[i].position;
-  MotionRecord& motion = kernel.motion[i];
-  const double m_i = motion.mass;
-  const Eigen::Vector3d v_i = motion.velocity;
-  const Eigen::Vector3d w_i = motion.spin;
-  const double base_radius = kernel.base_radius;
-  for (std::int32_t k = kernel.base_start[i]; k < kernel.base_start[i + 1]; ++k) {
-    const Eigen::Vector3d branch =
-        x_i - kernel.base_position[kernel.base_partner[k]] + (*kernel.shifts)[kernel.base_image[k]];
-    const double distance_sq = branch.squaredNorm();
-    const double r_sum = r_i + base_radius;
-    if (distance_sq >= r_sum * r_sum) {
-      if (kernel.base_touching[k]) {
-        kernel.base_touching[k] = 0;
-        kernel.base_spring[k].setZero();
-        kernel.base_force[k].setZero();
-      }
-      continue;
-    }
-    const double distance = std::sqrt(distance_sq);
-    const double overlap = r_sum - distance;
-    const Eigen::Vector3d normal = branch * (1.0 / distance);
-    const Eigen::Vector3d relative_velocity = v_i - (r_i * w_i).cross(normal);
-    const Law::Pair pair{r_i * base_radius / r_sum, m_i};
-    const Law::Result result =
-        kernel.law->evaluate(pair, Law::Geometry{overlap, normal},
-                             Law::Motion{relative_velocity, w_i}, kernel.dt, kernel.base_spring[k]);
-    kernel.base_force[k] = result.force_on_i;
-    kernel.base_touching[k] = 1;
-    force += result.force_on_i;
-    lever_sum += normal.cross(result.force_on_i);
-    if constexpr (kRolling) rolling_sum += result.rolling_torque_on_i;
-    tally.max_overlap = std::max(tally.max_overlap, overlap);
-    tally.large_overlaps += overlap > kernel.warn_overlap ? 1 : 0;
-  }
-  force += m_i * kernel.gravity;
-  Eigen::Vector3d torque = -r_i * lever_sum;
-  if constexpr (kRolling) torque += rolling_sum;
-  kernel.f[i] = force;
-  kernel.t[i] = torque;
-  const double half_dt = 0.5 * kernel.dt;
-  const Eigen::Vector3d v_new = v_i + (half_dt * kernel.inverse_mass[i]) * force;
-  const Eigen::Vector3d w_new = w_i + (half_dt * motion.inverse_inertia) * torque;
-  motion.velocity = v_new;
-  motion.spin = w_new;
-  const double speed_sq = v_new.squaredNorm();
-  tally.non_finite |= !std::isfinite(speed_sq + w_new.squaredNorm());  // no branch
-  tally.max_kinetic_energy = std::max(tally.max_kinetic_energy, 0.5 * m_i * speed_sq);
-  // The next step's opening kick and drift, the same operations as kick_drift's: the particle
-  // is not read by any other gather, and the next pair pass waits for all of them.
-  if (open_next_step) kick_drift(kernel, i, tally, bins, box);
-}
-
-/// gather_particle over the block's particles, in ascending order.
-template <bool kRolling>
-[[gnu::flatten]] inline void gather_block(const GatherKernel& kernel, RowBlock block,
-                                          bool open_next_step, StepTally& tally,
-                                          DisplacementBins* bins) {
-  // Locals, which no pointer of the kernel can alias, so that they stay in registers.
+/// The bins of the displacements of particles [first, last) as they are (their drift is done).
+inline void bin_displacements(const GatherKernel& kernel, std::int64_t first, std::int64_t last,
+                              DisplacementBins& bins) {
   DisplacementBins::OpenBox box;
-  StepTally block_tally = tally;
-  for (std::int64_t i = block.first; i < block.last; ++i) {
-    gather_particle<kRolling>(kernel, i, open_next_step, block_tally, bins, box);
+  for (std::int64_t i = first; i < last; ++i) {
+    bins.add(box, kernel.height_bin[i], kernel.sphere[i].position - kernel.reference[i]);
   }
-  tally = block_tally;
-  if (bins != nullptr) bins->flush(box);
+  bins.flush(box);
 }
 
 /// The step's kernels as Simulation runs them: pair_rows (or pair_rows_rolling) over rows of a
@@ -643,16 +568,6 @@ inline RowBlock rows_listing_later_blocks(const NeighborList& list, RowBlock blo
   const auto after = std::upper_bound(list.row_start.begin(), list.row_start.end(), lowest);
   const std::int64_t row = (after - list.row_start.begin()) - 1;
   return {std::clamp(row, block.first, block.last), block.last};
-}
-
-/// The bins of the displacements of particles [first, last) as they are (their drift is done).
-inline void bin_displacements(const GatherKernel& kernel, std::int64_t first, std::int64_t last,
-                              DisplacementBins& bins) {
-  DisplacementBins::OpenBox box;
-  for (std::int64_t i = first; i < last; ++i) {
-    bins.add(box, kernel.height_bin[i], kernel.sphere[i].position - kernel.reference[i]);
-  }
-  bins.flush(box);
 }
 
 }  // namespace chuteflow::dem::kernels
