@@ -32,7 +32,7 @@ template <Rule kRule>
   }
 }
 
-[[gnu::target_clones("avx2", "default"), gnu::flatten]] void pair_pass(
+[[gnu::target_clones("avx512f", "avx2", "default"), gnu::flatten]] void pair_pass(
     const PairKernel& kernel, RowBlock rows, std::int64_t block_last, bool rolling,
     ContactBatch& batch, StepTally& tally) {
   if (rolling) {
@@ -224,7 +224,7 @@ template <bool kRolling>
   }
 }
 
-[[gnu::target_clones("avx2", "default"), gnu::flatten]] void gather_sweep(
+[[gnu::target_clones("avx512f", "avx2", "default"), gnu::flatten]] void gather_sweep(
     const GatherKernel& kernel, RowBlock block, bool rolling, bool open_next_step,
     StepTally& tally, DisplacementBins* bins) {
   if (rolling) {
