@@ -310,9 +310,43 @@ inline void scatter_batch(const PairKernel& kernel, const ContactBatch& batch,
   tally.large_overlaps = large_overlaps;
 }
 
+/// The rest of the touching pairs' data, once per batch: a loop of predictable length (one per
+/// row would end at a mispredicted branch in most rows). The records are in the cache by now.
+inline void fill_touching(const PairKernel& kernel, ContactBatch& batch) {
+  const SphereRecord* const sphere = kernel.sphere;
+  const MotionRecord* const motion = kernel.motion;
+  const PairRecord* const pair = kernel.pair;
+  const int count = batch.count;
+  for (int c = 0; c < count; ++c) {
+    const std::int32_t i = batch.row[c];
+    const std::int32_t j = batch.partner[c];
+    const std::int32_t k = batch.slot[c];
+    const double r_i = sphere[i].radius;
+    const double r_j = sphere[j].radius;
+    batch.radius_product[c] = r_i * r_j;
+    const MotionRecord& motion_i = motion[i];
+    const MotionRecord& motion_j = motion[j];
+    batch.mass_i[c] = motion_i.mass;
+    batch.mass_j[c] = motion_j.mass;
+    const Eigen::Vector3d dv = motion_i.velocity - motion_j.velocity;
+    const Eigen::Vector3d spin = r_i * motion_i.spin + r_j * motion_j.spin;
+    batch.dv_x[c] = dv.x();
+    batch.dv_y[c] = dv.y();
+    batch.dv_z[c] = dv.z();
+    batch.spin_x[c] = spin.x();
+    batch.spin_y[c] = spin.y();
+    batch.spin_z[c] = spin.z();
+    const Eigen::Vector3d& spring = pair[k].spring;
+    batch.spring_x[c] = spring.x();
+    batch.spring_y[c] = spring.y();
+    batch.spring_z[c] = spring.z();
+  }
+}
+
 /// Evaluates and scatters the batch, then empties it.
 inline void flush_batch(const PairKernel& kernel, ContactBatch& batch, std::int64_t block_last,
                         StepTally& tally) {
+  fill_touching(kernel, batch);
   evaluate_batch(*kernel.law, kernel.dt, batch);
   scatter_batch(kernel, batch, block_last, tally);
   batch.count = 0;
@@ -340,15 +374,14 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
 /// rolling resistance, last first; `batch` is scratch space.
 /// Whether a listed pair touches is close to a coin toss, so the entries are compacted without
 /// a branch: each is written at the batch's end (with its branch vector, which the law needs),
-/// and the end advances only for a touching pair. The touching ones then get the rest of their
-/// data.
+/// and the end advances only for a touching pair. The touching ones get the rest of their data
+/// when the batch is flushed (fill_touching).
 [[gnu::flatten]] inline void pair_rows(const PairKernel& kernel, RowBlock rows,
                                        std::int64_t block_last, ContactBatch& batch,
                                        StepTally& tally) {
   // The arrays in locals: the stores to the batch and the byte-wide touching flags may alias
   // anything, and would make the compiler reload every pointer of the kernel per entry.
   const SphereRecord* const sphere = kernel.sphere;
-  const MotionRecord* const motion = kernel.motion;
   const std::int32_t* const row_start = kernel.row_start;
   const std::int32_t* const partner = kernel.partner;
   const std::uint8_t* const image = kernel.image;
@@ -360,9 +393,6 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
   for (std::int64_t i = rows.last - 1; i >= rows.first; --i) {
     const Eigen::Vector3d x_i = sphere[i].position;
     const double r_i = sphere[i].radius;
-    const Eigen::Vector3d v_i = motion[i].velocity;
-    const Eigen::Vector3d w_i = motion[i].spin;
-    const double m_i = motion[i].mass;
     // The bound as a float no smaller, so that the gaps compare without conversion: an entry
     // just beyond the bound may be tested too, which changes nothing.
     const float gap_reach = float_no_smaller(row_bound(kernel, i));
@@ -373,8 +403,7 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
       if (batch.count + (chunk_end - chunk) > ContactBatch::kCapacity) {
         flush_batch(kernel, batch, block_last, tally);
       }
-      const int first = batch.count;
-      int count = first;
+      int count = batch.count;
       std::int32_t k = chunk_end - 1;
       for (; k >= chunk && gap[k] < gap_reach; --k) {
         // The pair records are read for touching pairs only, a sparse descending stream that
@@ -393,6 +422,7 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
         // A contact that just ended (rare, so predictable): its history goes with it.
         if (!touch & (touching[k] != 0)) end_contact(kernel, k);
         batch.slot[count] = k;
+        batch.row[count] = static_cast<std::int32_t>(i);
         batch.partner[count] = j;
         batch.branch_x[count] = branch.x();
         batch.branch_y[count] = branch.y();
@@ -402,29 +432,6 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
         count += touch ? 1 : 0;
       }
       const bool row_done = k >= chunk;  // stopped at an entry that cannot touch
-      // The rest of the touching ones' data: the partner's records are in the cache by now.
-      for (int c = first; c < count; ++c) {
-        const std::int32_t j = batch.partner[c];
-        const std::int32_t k = batch.slot[c];
-        const double r_j = sphere[j].radius;
-        batch.radius_product[c] = r_i * r_j;
-        const MotionRecord& motion_j = motion[j];
-        batch.mass_i[c] = m_i;
-        batch.mass_j[c] = motion_j.mass;
-        const Eigen::Vector3d dv = v_i - motion_j.velocity;
-        const Eigen::Vector3d spin = r_i * w_i + r_j * motion_j.spin;
-        batch.dv_x[c] = dv.x();
-        batch.dv_y[c] = dv.y();
-        batch.dv_z[c] = dv.z();
-        batch.spin_x[c] = spin.x();
-        batch.spin_y[c] = spin.y();
-        batch.spin_z[c] = spin.z();
-        const Eigen::Vector3d& spring = pair[k].spring;
-        batch.spring_x[c] = spring.x();
-        batch.spring_y[c] = spring.y();
-        batch.spring_z[c] = spring.z();
-        batch.row[c] = static_cast<std::int32_t>(i);
-      }
       batch.count = count;
       if (row_done) break;
     }
@@ -548,10 +555,10 @@ inline void bin_displacements(const GatherKernel& kernel, std::int64_t first, st
 }
 
 /// The step's kernels as Simulation runs them: pair_rows (or pair_rows_rolling) over rows of a
-/// block, add_cross_pairs and gather_block over a block. Compiled, like evaluate_batch, for AVX2
-/// and for baseline x86-64 and picked at load time (the AVX2 clone has three-operand
-/// instructions and fewer register copies); both give the same bits, as neither contracts into
-/// FMA.
+/// block, add_cross_pairs and gather_block over a block. Compiled, like evaluate_batch, for
+/// AVX-512 (pair_pass and gather_sweep: 32 vector registers, 8 lanes), AVX2 and baseline
+/// x86-64, picked at load time (the AVX clones have three-operand instructions and fewer
+/// register copies); all give the same bits, as none contracts into FMA.
 void pair_pass(const PairKernel& kernel, RowBlock rows, std::int64_t block_last, bool rolling,
                ContactBatch& batch, StepTally& tally);
 void cross_pass(const GatherKernel& kernel, RowBlock block, bool rolling);
