@@ -267,9 +267,9 @@ inline void end_contact(const PairKernel& kernel, std::int32_t k) {
 }
 
 /// Adds the batch's results to the sums of its rows and, within the block, of their partners,
-/// in the order of the pass, and stores each in its pair's record. A row's contacts are
-/// consecutive in the batch, and no partner is the row's particle (j > i): the row's sum
-/// stays in registers until the row changes, the same additions in the same order.
+/// in the order of the pass, and stores each in its pair's record. Each sum is added to in
+/// memory: keeping a row's sum in registers until the row changes gave the same additions
+/// but was 10 % slower on one thread (AMD EPYC, docs/performance.md).
 inline void scatter_batch(const PairKernel& kernel, const ContactBatch& batch,
                           std::int64_t block_last, StepTally& tally) {
   ContactSum* const sum = kernel.sums->sum.data();
@@ -278,23 +278,17 @@ inline void scatter_batch(const PairKernel& kernel, const ContactBatch& batch,
   std::uint8_t* const touching = kernel.touching;
   double max_overlap = tally.max_overlap;
   std::int64_t large_overlaps = tally.large_overlaps;
-  std::int32_t row = -1;
-  ContactSum row_sum;
+  const double warn_overlap = kernel.warn_overlap;
   for (int c = 0; c < batch.count; ++c) {
     const std::int32_t k = batch.slot[c];
     const std::int32_t i = batch.row[c];
     const std::int32_t j = batch.partner[c];
-    if (i != row) {
-      if (row >= 0) sum[row] = row_sum;
-      row = i;
-      row_sum = sum[i];
-    }
     const Eigen::Vector3d force(batch.force_x[c], batch.force_y[c], batch.force_z[c]);
     const Eigen::Vector3d lever(batch.lever_x[c], batch.lever_y[c], batch.lever_z[c]);
     pair[k] = PairRecord{
         Eigen::Vector3d(batch.spring_x[c], batch.spring_y[c], batch.spring_z[c]), force};
-    row_sum.force += force;
-    row_sum.lever += lever;
+    sum[i].force += force;
+    sum[i].lever += lever;
     if (j < block_last) {
       sum[j].force -= force;
       sum[j].lever += lever;  // (r_j n) x (-F) = -r_j (n x F): same sign as for i
@@ -303,9 +297,8 @@ inline void scatter_batch(const PairKernel& kernel, const ContactBatch& batch,
     }
     touching[k] = 1;
     max_overlap = std::max(max_overlap, batch.overlap[c]);
-    large_overlaps += batch.overlap[c] > kernel.warn_overlap ? 1 : 0;
+    large_overlaps += batch.overlap[c] > warn_overlap ? 1 : 0;
   }
-  if (row >= 0) sum[row] = row_sum;
   tally.max_overlap = max_overlap;
   tally.large_overlaps = large_overlaps;
 }
