@@ -17,9 +17,14 @@
 # (setup included) do not, so the summary gives particle-steps per CPU-second beside it.
 # The last line is `speedup_vs_liggghts: X`, chuteflow / LIGGGHTS median particle-steps per
 # CPU-second on one thread / one rank (the wall-clock ratio is printed on the line before).
+# One-process runs are pinned (taskset): every code of a repeat on the same core, the core
+# taking turns between repeats. The cores of a VM need not be equal: on the 2-core AMD VM of
+# 2026-12-21 one ran chuteflow 33 % and LIGGGHTS 8 % slower than the other, and unpinned runs
+# landed on either, so a pair of runs could compare two cores instead of two codes.
 #
 # Usage: bench/vs-liggghts/run.sh [--build DIR] [--work DIR] [--steps N] [--theta DEG]
 #          [--repeats R] [--particles N] [--box L] [--settle-tau T] [--no-lammps] [--procs "1 2"]
+#          [--no-pin]
 # (--procs "1" or "2" runs one process count only; results go to WORK/results_procs<P>.tsv.)
 set -euo pipefail
 
@@ -36,6 +41,7 @@ particles=8000
 box=20
 settle_tau=25
 with_lammps=1
+pin=1
 procs_list=(1 2)
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -48,8 +54,9 @@ while [[ $# -gt 0 ]]; do
     --box) box="$2"; shift 2 ;;
     --settle-tau) settle_tau="$2"; shift 2 ;;
     --no-lammps) with_lammps=0; shift ;;
+    --no-pin) pin=0; shift ;;
     --procs) read -r -a procs_list <<< "$2"; shift 2 ;;
-    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,26p' "$0"; exit 0 ;;
     *) echo "run.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -57,15 +64,25 @@ done
 mkdir -p "${work}"
 results="${work}/results_procs$(IFS=_; echo "${procs_list[*]}").tsv"
 chuteflow_bench="${build}/bin/chuteflow_flow_bench"
+# The host's cores (nproc alone would count OMP_NUM_THREADS, which chuteflow_run sets).
+host_cores=$(env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)
 mpirun_flags=(-np 2 --bind-to none)
 [[ $(id -u) -eq 0 ]] && mpirun_flags+=(--allow-run-as-root)
 
 # steal and total CPU jiffies of the whole host, from the aggregate line of /proc/stat
 cpu_jiffies() { awk '/^cpu /{print $9, $2+$3+$4+$5+$6+$7+$8+$9; exit}' /proc/stat; }
 
-# timed_run CODE PROCS LOG CMD... : runs CMD, appends one row to results.tsv
+# The core a one-process run of repeat r is pinned to ("all": not pinned).
+run_core() {  # PROCS
+  if [[ ${pin} -eq 1 && $1 -eq 1 ]]; then echo $(( (r - 1) % host_cores )); else echo all; fi
+}
+
+# timed_run CODE PROCS LOG CMD... : runs CMD (pinned to run_core), appends one row to results.tsv
 timed_run() {
   local code=$1 procs=$2 log=$3; shift 3
+  local core
+  core=$(run_core "${procs}")
+  [[ ${core} == all ]] || set -- taskset -c "${core}" "$@"
   local load steal0 total0 steal1 total1
   load=$(cut -d' ' -f1 /proc/loadavg)
   read -r steal0 total0 < <(cpu_jiffies)
@@ -82,10 +99,10 @@ timed_run() {
   steal_pct=$(awk -v s=$((steal1 - steal0)) -v t=$((total1 - total0)) 'BEGIN{printf "%.1f", (t > 0 ? 100 * s / t : 0)}')
   local rss cpu
   read -r rss cpu < <(awk 'END{print $1, $2 + $3}' "${log}.rss")
-  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "${code}" "${procs}" "${loop}" \
+  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "${code}" "${procs}" "${loop}" \
     "$(awk -v n="${particles}" -v s="${steps}" -v l="${loop}" 'BEGIN{printf "%.0f", n * s / l}')" \
-    "${rss}" "${cpu}" "${steal_pct}" "${load}" >> "${results}"
-  tail -1 "${results}" | awk -F'\t' '{printf "  %-9s %s proc: %9.0f particle-steps/s  loop %6.2f s  CPU %6.2f s  peak RSS %6.1f MB  steal %4s %%  load %s\n", $1, $2, $4, $3, $6, $5/1024, $7, $8}'
+    "${rss}" "${cpu}" "${steal_pct}" "${load}" "${core}" >> "${results}"
+  tail -1 "${results}" | awk -F'\t' '{printf "  %-9s %s proc: %9.0f particle-steps/s  loop %6.2f s  CPU %6.2f s  peak RSS %6.1f MB  steal %4s %%  load %s  core %s\n", $1, $2, $4, $3, $6, $5/1024, $7, $8, $9}'
 }
 
 # --- the settled bed, shared by every code -------------------------------------------------
@@ -120,10 +137,10 @@ chuteflow_run() {  # THREADS
     --steps "${steps}" --threads "$1"
 }
 
-echo "host: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); $(date -u '+%F %T UTC')"
+echo "host: ${host_cores} cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); $(date -u '+%F %T UTC')"
 echo "scene: ${particles} particles, ${box} d x ${box} d base, theta = ${theta} deg, ${steps} flow steps, bed ${data}"
 [[ ${have_chuteflow} -eq 1 ]] || echo "chuteflow: no ${chuteflow_bench} (build target chuteflow_flow_bench); timing the references only"
-printf 'code\tprocs\tloop_s\tparticle_steps_per_s\tpeak_rss_kb\tcpu_s\tsteal_pct\tload1\n' > "${results}"
+printf 'code\tprocs\tloop_s\tparticle_steps_per_s\tpeak_rss_kb\tcpu_s\tsteal_pct\tload1\tcore\n' > "${results}"
 for ((r = 1; r <= repeats; ++r)); do
   echo "repeat ${r}/${repeats}"
   for p in "${procs_list[@]}"; do

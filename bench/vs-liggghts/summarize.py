@@ -47,6 +47,19 @@ def main(paths):
                   "(wall clock); per CPU-second "
                   f"{cpu_medians[(code, 2)] / cpu_medians[(code, 1)]:.2f}, i.e. "
                   f"{2 * cpu_medians[(code, 2)] / cpu_medians[(code, 1)]:.2f}x on two free cores")
+    # One-thread runs pinned to a core (run.sh): the ratio on each core alone, since a VM's
+    # cores need not run at the same speed.
+    cores = sorted({r.get("core", "all") for r in rows if int(r["procs"]) == 1} - {"all"})
+    for core in cores:
+        per_core = {}
+        for code in ("chuteflow", "liggghts"):
+            runs = [r for r in rows if r["code"] == code and int(r["procs"]) == 1
+                    and r.get("core") == core]
+            if runs:
+                per_core[code] = statistics.median(n_steps(r) / float(r["cpu_s"]) for r in runs)
+        if len(per_core) == 2:
+            print(f"  one thread / one rank on core {core}: chuteflow / LIGGGHTS per CPU-second "
+                  f"{per_core['chuteflow'] / per_core['liggghts']:.2f}")
     if ("chuteflow", 1) in medians and ("liggghts", 1) in medians:
         # One thread holds at most one core, so its CPU seconds are the time it really ran: the
         # wall time it would take on an idle host, whatever share a loaded host gave it.
