@@ -52,7 +52,8 @@ TEST(DisplacementBins, ASimpleShearGivesItsStrain) {
 }
 
 TEST(DisplacementBins, ABinMetAgainAfterAnotherKeepsBothVisits) {
-  // A thread gathers its block in two sweeps, so it may come back to a bin it has closed.
+  // A thread bins its particles in list order, which follows the height bins only roughly
+  // (the list's layers are not the bins), so it may come back to a bin it has closed.
   DisplacementBins bins;
   DisplacementBins::OpenBox box;
   bins.reset(2, 1.0);
