@@ -20,8 +20,8 @@
 // advance() runs all its steps in one parallel region with one barrier per step, after the
 // gather (which also does the next step's kick and drift with the same operations, so that
 // chunking advance() changes no bit). Between pass and gather a thread waits only for the
-// passes of the blocks before it, which read its particles and leave it cross pairs, and
-// only to gather the particles those blocks list; the first block never waits. The waits
+// blocks before it, and only until their passes are done with the rows that list its
+// particles (those rows come first in a pass); the first block never waits. The waits
 // (dem/step_barrier.h) spin for a time adapted to the recent ones and then sleep: a thread
 // whose partner is descheduled on a loaded host does not burn its CPU waiting.
 #pragma once
