@@ -5,6 +5,7 @@
 
 #include "dem/drivers/flow.h"
 #include "dem/serialization.h"
+#include "dem/simulation.h"
 #include "tests/dem/scenes.h"
 
 namespace chuteflow::dem {
@@ -61,6 +62,23 @@ TEST(Determinism, OneTwoAndThreeThreadsGiveBitwiseIdenticalTrajectories) {
       SCOPED_TRACE(threads);
       expect_bitwise_equal(one, flow(start, short_flow(start, threads)));
     }
+  }
+}
+
+// A step's closing gather also does the next step's kick and drift, in SIMD lanes across
+// particles, and each advance() opens with the same operations one particle at a time
+// (kernels::kick_drift): two copies of that arithmetic, which must agree bit for bit, on one
+// thread and on two, through several list rebuilds.
+TEST(Determinism, AdvanceInPiecesEqualsOneAdvanceBitwise) {
+  const State start = stirred_bed(0.0);
+  for (const int threads : {1, 2}) {
+    SCOPED_TRACE(threads);
+    Simulation whole(start, threads, InstabilityLimits{});
+    whole.advance(600);
+    Simulation pieces(start, threads, InstabilityLimits{});
+    for (const int steps : {1, 1, 57, 300, 241}) pieces.advance(steps);
+    EXPECT_GT(whole.neighbor_rebuilds() - start.neighbor_rebuilds, 1);
+    expect_bitwise_equal(whole.state(), pieces.state());
   }
 }
 
