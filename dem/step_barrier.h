@@ -100,13 +100,14 @@ class PassProgress {
   PassProgress(const PassProgress&) = delete;
   PassProgress& operator=(const PassProgress&) = delete;
 
-  /// Thread `thread` is that far in `passes` pair passes (release: its records are visible).
+  /// Thread `thread`'s pass number `passes` is done with the rows listing later blocks
+  /// (release: its records are visible).
   void publish(int thread, std::uint64_t passes) {
     done_[thread].passes.store(passes);  // seq_cst: against a waiter registering as sleeper
     if (sleepers_.load() > 0) done_[thread].passes.notify_all();
   }
 
-  /// Waits until every thread before `thread` is that far in `passes` pair passes.
+  /// Waits until every thread before `thread` has published `passes`.
   void wait_for_earlier(int thread, std::uint64_t passes, SpinBudget& budget) {
     for (int earlier = 0; earlier < thread; ++earlier) {
       std::atomic<std::uint64_t>& done = done_[earlier].passes;
