@@ -558,6 +558,23 @@ void cross_pass(const GatherKernel& kernel, RowBlock block, bool rolling);
 void gather_sweep(const GatherKernel& kernel, RowBlock block, bool rolling, bool open_next_step,
                   StepTally& tally, DisplacementBins* bins);
 
+/// Loads into this core's caches the records of the particles beyond the block that rows
+/// before block_last list (up to the list's highest_partner_before). Another thread's gather
+/// has just written them, so each comes from that core's cache; the pass, which meets them a
+/// row at a time, has only a few such loads in flight, while this loop of independent loads
+/// has many (two threads, bench bed: the rows listing later blocks take 71 ns each instead of
+/// 100, docs/performance.md). The loads are volatile so that they are not dropped as unused.
+inline void fetch_records_beyond(const PairKernel& kernel, const NeighborList& list,
+                                 std::int64_t block_last) {
+  const std::int64_t highest = list.highest_partner_before[static_cast<std::size_t>(block_last)];
+  for (std::int64_t j = block_last; j <= highest; ++j) {
+    [[maybe_unused]] const double radius =
+        *static_cast<const volatile double*>(&kernel.sphere[j].radius);
+    [[maybe_unused]] const double mass =
+        *static_cast<const volatile double*>(&kernel.motion[j].mass);
+  }
+}
+
 /// The rows of the block that may list a partner in a later block, [split, block.last): those
 /// from the row holding the lowest slot whose partner is block.last or beyond. The pass meets
 /// them first (it runs from the last row), so a later block may start its gather once they are

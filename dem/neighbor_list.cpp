@@ -208,7 +208,8 @@ void append_rows(std::span<const Eigen::Vector3d> position, std::span<const doub
   }
 }
 
-/// The incoming lists: for each particle, the list positions where it is the partner j.
+/// The incoming lists: for each particle, the list positions where it is the partner j; and the
+/// bounds that tell a thread which rows and records lie across its block's end.
 void build_incoming(std::size_t n, NeighborList& list) {
   list.incoming_start.assign(n + 1, 0);
   for (const std::int32_t j : list.partner) ++list.incoming_start[j + 1];
@@ -225,6 +226,14 @@ void build_incoming(std::size_t n, NeighborList& list) {
     const std::int32_t first = list.incoming_start[j];
     const std::int32_t own = first < list.incoming_start[j + 1] ? list.incoming_slot[first] : pairs;
     list.lowest_slot_from[j] = std::min(own, list.lowest_slot_from[j + 1]);
+  }
+  list.highest_partner_before.assign(n + 1, -1);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::int32_t highest = list.highest_partner_before[i];
+    for (std::int32_t k = list.row_start[i]; k < list.row_start[i + 1]; ++k) {
+      highest = std::max(highest, list.partner[k]);
+    }
+    list.highest_partner_before[i + 1] = highest;
   }
 }
 

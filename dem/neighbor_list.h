@@ -58,6 +58,9 @@ struct NeighborList {
   // N + 1: the lowest slot whose partner is the particle or a later one (pair_count() past the
   // last), so that the rows before that slot's row list no partner from the particle on
   std::vector<std::int32_t> lowest_slot_from;
+  // N + 1: the highest partner in the rows before the particle's (-1 if none), so that the rows
+  // before it read no particle beyond that one
+  std::vector<std::int32_t> highest_partner_before;
   std::vector<std::int32_t> base_start;      // N + 1
   std::vector<std::int32_t> base_partner;    // base sphere index
   std::vector<std::uint8_t> base_image;

@@ -627,6 +627,7 @@ void Simulation::run(std::int64_t steps) {
       const kernels::RowBlock block = balance.block(list_.row_start, thread);
       // The rows that list later blocks' particles first; then those threads may go on.
       const kernels::RowBlock listing = kernels::rows_listing_later_blocks(list_, block);
+      kernels::fetch_records_beyond(pairs, list_, block.last);
       kernels::pair_pass(pairs, listing, block.last, rolling, batch, tally);
       passes->publish(thread, static_cast<std::uint64_t>(s + 1));
       kernels::pair_pass(pairs, {block.first, listing.first}, block.last, rolling, batch, tally);

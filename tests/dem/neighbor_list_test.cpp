@@ -134,6 +134,20 @@ TEST_P(NeighborListTest, EqualsBruteForce) {
     }
     EXPECT_TRUE(std::all_of(seen.begin(), seen.end(), [](int count) { return count == 1; }));
 
+    // The bounds at each row boundary b, by brute force over the slots: the lowest slot whose
+    // partner is b or later, and the highest partner of the rows before b.
+    const int pairs = static_cast<int>(list.pair_count());
+    for (std::size_t b = 0; b <= c.position.size(); ++b) {
+      int lowest = pairs;
+      int highest = -1;
+      for (int k = 0; k < pairs; ++k) {
+        if (list.partner[k] >= static_cast<int>(b)) lowest = std::min(lowest, k);
+        if (k < list.row_start[b]) highest = std::max(highest, list.partner[k]);
+      }
+      ASSERT_EQ(list.lowest_slot_from[b], lowest) << "row boundary " << b;
+      ASSERT_EQ(list.highest_partner_before[b], highest) << "row boundary " << b;
+    }
+
     PairSet listed_base;
     for (std::size_t i = 0; i < c.position.size(); ++i) {
       for (int k = list.base_start[i]; k < list.base_start[i + 1]; ++k) {
