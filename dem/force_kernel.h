@@ -26,10 +26,11 @@
 // has closed at most spread + strain (g + r_i + r_j)), and a row ends at the smaller of the
 // two: once a list has lived through much mean flow, D_i + D is large but the relative motion
 // is not.
-// The rows of a block that list partners in later blocks are the first the pass meets; once
-// they are done (rows_listing_later_blocks), the later blocks' threads may go on: each adds
-// the cross pairs left for its particles (add_cross_pairs, rows before its block, in
-// descending order) and then gathers (gather_block: a particle's sums, its base contacts and
+// The rows of a block that list partners in later blocks are the first the pass meets, with
+// those partners' records fetched beforehand (fetch_records_beyond). Once they are done
+// (rows_listing_later_blocks), the later blocks' threads may go on: each adds the cross pairs
+// left for its particles (add_cross_pairs, rows before its block, in descending order) and
+// then gathers (gather_block: a particle's sums, its base contacts and
 // gravity, then the closing half kick, in SIMD lanes across particles).
 //
 // Why the results do not depend on the thread count: every particle's sum runs over its pairs

@@ -627,6 +627,8 @@ void Simulation::run(std::int64_t steps) {
       const kernels::RowBlock block = balance.block(list_.row_start, thread);
       // The rows that list later blocks' particles first; then those threads may go on.
       const kernels::RowBlock listing = kernels::rows_listing_later_blocks(list_, block);
+      // The later blocks' records that those rows read come from another core's cache:
+      // fetched first, many at a time.
       kernels::fetch_records_beyond(pairs, list_, block.last);
       kernels::pair_pass(pairs, listing, block.last, rolling, batch, tally);
       passes->publish(thread, static_cast<std::uint64_t>(s + 1));
