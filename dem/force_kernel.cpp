@@ -34,11 +34,11 @@ template <Rule kRule>
 
 [[gnu::target_clones("avx512f", "avx2", "default"), gnu::flatten]] void pair_pass(
     const PairKernel& kernel, RowBlock rows, std::int64_t block_last, bool rolling,
-    ContactBatch& batch, StepTally& tally) {
+    ContactBatch& batch, CrossOutbox& outbox, StepTally& tally) {
   if (rolling) {
-    pair_rows_rolling(kernel, rows, block_last, tally);
+    pair_rows_rolling(kernel, rows, block_last, outbox, tally);
   } else {
-    pair_rows(kernel, rows, block_last, batch, tally);
+    pair_rows(kernel, rows, block_last, batch, outbox, tally);
   }
 }
 
@@ -216,11 +216,12 @@ template <bool kRolling>
 }  // namespace
 
 [[gnu::target_clones("avx2", "default")]] void cross_pass(const GatherKernel& kernel,
-                                                          RowBlock block, bool rolling) {
+                                                          RowBlock block, bool rolling,
+                                                          std::span<const CrossOutbox> earlier) {
   if (rolling) {
-    add_cross_pairs<true>(kernel, block);
+    add_cross_pairs<true>(kernel, block, earlier);
   } else {
-    add_cross_pairs<false>(kernel, block);
+    add_cross_pairs<false>(kernel, block, earlier);
   }
 }
 

@@ -29,8 +29,8 @@
 // The rows of a block that list partners in later blocks are the first the pass meets, with
 // those partners' records fetched beforehand (fetch_records_beyond). Once they are done
 // (rows_listing_later_blocks), the later blocks' threads may go on: each adds the cross pairs
-// left for its particles (add_cross_pairs, rows before its block, in descending order) and
-// then gathers (gather_block: a particle's sums, its base contacts and
+// that the earlier blocks' outboxes hold for its particles (add_cross_pairs, in descending
+// list position) and then gathers (gather_block: a particle's sums, its base contacts and
 // gravity, then the closing half kick, in SIMD lanes across particles).
 //
 // Why the results do not depend on the thread count: every particle's sum runs over its pairs
@@ -46,6 +46,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "dem/contact/hertz_mindlin.h"
@@ -73,6 +74,23 @@ struct alignas(64) MotionRecord {
   double mass;
   Eigen::Vector3d spin;
   double inverse_inertia;
+};
+
+/// A touching cross pair, as the pass of the rows' block leaves it for the partner's: the force
+/// on i, n x F, the partner j and the pair's list position.
+struct CrossContact {
+  Eigen::Vector3d force;
+  Eigen::Vector3d lever;
+  std::int32_t partner;
+  std::int32_t slot;
+};
+
+/// A block's touching cross pairs of one pass, in the pass's order (descending list position).
+/// Written by the block's thread alone, read by the later blocks' threads once it has
+/// published its rows listing them; dense, so that they read few cache lines of another core,
+/// and none of its pair records (whose lines it would then have to take back to write them).
+struct alignas(64) CrossOutbox {
+  std::vector<CrossContact> contacts;
 };
 
 /// A particle's contact force and sum of n x F over a step, on one cache line.
@@ -213,7 +231,6 @@ struct PairKernel {
   // since the last pass over every entry, + a margin; infinite for that pass
   double relative_reach;
   PairRecord* pair;
-  Eigen::Vector3d* cross_lever;  // per pair, n x F, written for cross pairs only
   Eigen::Vector3d* rolling;  // per pair, rolling torque on i (kRolling only)
   std::uint8_t* touching;
   ContactSums* sums;
@@ -236,12 +253,6 @@ struct GatherKernel {
   Eigen::Vector3d* t;
   const double* inverse_mass;
   ContactSums* sums;
-  const std::int32_t* row_start;
-  const std::int32_t* incoming_start;
-  const std::int32_t* incoming_slot;
-  const std::uint8_t* touching;
-  const PairRecord* pair;
-  const Eigen::Vector3d* cross_lever;
   const Eigen::Vector3d* rolling;  // per pair (kRolling only)
   const std::int32_t* base_start;
   const std::int32_t* base_partner;
@@ -268,14 +279,14 @@ inline void end_contact(const PairKernel& kernel, std::int32_t k) {
 }
 
 /// Adds the batch's results to the sums of its rows and, within the block, of their partners,
-/// in the order of the pass, and stores each in its pair's record. Each sum is added to in
-/// memory: keeping a row's sum in registers until the row changes gave the same additions
-/// but was 10 % slower on one thread (AMD EPYC, docs/performance.md).
+/// in the order of the pass, and stores each in its pair's record; a partner beyond the block
+/// gets its share through the outbox. Each sum is added to in memory: keeping a row's sum in
+/// registers until the row changes gave the same additions but was 10 % slower on one thread
+/// (AMD EPYC, docs/performance.md).
 inline void scatter_batch(const PairKernel& kernel, const ContactBatch& batch,
-                          std::int64_t block_last, StepTally& tally) {
+                          std::int64_t block_last, CrossOutbox& outbox, StepTally& tally) {
   ContactSum* const sum = kernel.sums->sum.data();
   PairRecord* const pair = kernel.pair;
-  Eigen::Vector3d* const cross_lever = kernel.cross_lever;
   std::uint8_t* const touching = kernel.touching;
   double max_overlap = tally.max_overlap;
   std::int64_t large_overlaps = tally.large_overlaps;
@@ -294,7 +305,7 @@ inline void scatter_batch(const PairKernel& kernel, const ContactBatch& batch,
       sum[j].force -= force;
       sum[j].lever += lever;  // (r_j n) x (-F) = -r_j (n x F): same sign as for i
     } else {
-      cross_lever[k] = lever;
+      outbox.contacts.push_back({force, lever, j, k});
     }
     touching[k] = 1;
     max_overlap = std::max(max_overlap, batch.overlap[c]);
@@ -339,10 +350,10 @@ inline void fill_touching(const PairKernel& kernel, ContactBatch& batch) {
 
 /// Evaluates and scatters the batch, then empties it.
 inline void flush_batch(const PairKernel& kernel, ContactBatch& batch, std::int64_t block_last,
-                        StepTally& tally) {
+                        CrossOutbox& outbox, StepTally& tally) {
   fill_touching(kernel, batch);
   evaluate_batch(*kernel.law, kernel.dt, batch);
-  scatter_batch(kernel, batch, block_last, tally);
+  scatter_batch(kernel, batch, block_last, outbox, tally);
   batch.count = 0;
 }
 
@@ -365,14 +376,15 @@ inline float float_no_smaller(double x) {
 inline constexpr std::int32_t kPrefetchDistance = 24;
 
 /// The entries of rows [rows.first, rows.last) of the block that ends at `block_last`, without
-/// rolling resistance, last first; `batch` is scratch space.
+/// rolling resistance, last first, the touching cross pairs appended to `outbox`; `batch` is
+/// scratch space.
 /// Whether a listed pair touches is close to a coin toss, so the entries are compacted without
 /// a branch: each is written at the batch's end (with its branch vector, which the law needs),
 /// and the end advances only for a touching pair. The touching ones get the rest of their data
 /// when the batch is flushed (fill_touching).
 [[gnu::flatten]] inline void pair_rows(const PairKernel& kernel, RowBlock rows,
                                        std::int64_t block_last, ContactBatch& batch,
-                                       StepTally& tally) {
+                                       CrossOutbox& outbox, StepTally& tally) {
   // The arrays in locals: the stores to the batch and the byte-wide touching flags may alias
   // anything, and would make the compiler reload every pointer of the kernel per entry.
   const SphereRecord* const sphere = kernel.sphere;
@@ -395,7 +407,7 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
          chunk_end -= ContactBatch::kCapacity) {
       const std::int32_t chunk = std::max(row_first, chunk_end - ContactBatch::kCapacity);
       if (batch.count + (chunk_end - chunk) > ContactBatch::kCapacity) {
-        flush_batch(kernel, batch, block_last, tally);
+        flush_batch(kernel, batch, block_last, outbox, tally);
       }
       int count = batch.count;
       std::int32_t k = chunk_end - 1;
@@ -430,12 +442,13 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
       if (row_done) break;
     }
   }
-  flush_batch(kernel, batch, block_last, tally);
+  flush_batch(kernel, batch, block_last, outbox, tally);
 }
 
 /// pair_rows with rolling resistance, one contact at a time.
 [[gnu::flatten]] inline void pair_rows_rolling(const PairKernel& kernel, RowBlock rows,
-                                               std::int64_t block_last, StepTally& tally) {
+                                               std::int64_t block_last, CrossOutbox& outbox,
+                                               StepTally& tally) {
   ContactSums& sums = *kernel.sums;
   for (std::int64_t i = rows.last - 1; i >= rows.first; --i) {
     const Eigen::Vector3d x_i = kernel.sphere[i].position;
@@ -477,7 +490,7 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
         sums.sum[j].lever += lever;
         sums.rolling[j] -= result.rolling_torque_on_i;
       } else {
-        kernel.cross_lever[k] = lever;
+        outbox.contacts.push_back({result.force_on_i, lever, j, k});
       }
       kernel.touching[k] = 1;
       tally.max_overlap = std::max(tally.max_overlap, overlap);
@@ -509,32 +522,22 @@ inline void kick_drift(const GatherKernel& kernel, std::int64_t i, StepTally& ta
   if (bins != nullptr) bins->add(box, kernel.height_bin[i], moved);
 }
 
-/// Adds to the sums of the block's particles the cross pairs that rows before the block left
-/// them, each particle's in descending list position: the additions its gather would make if
-/// the rows were one block. The records come from another core's cache; a short loop of
-/// independent loads keeps many of them in flight.
+/// Adds to the sums of the block's particles the cross pairs that the blocks before it left in
+/// their outboxes (`earlier`, in block order), each particle's in descending list position: the
+/// additions its gather would make if the rows were one block. A later block's outbox holds
+/// higher positions, and each is in descending position already.
 template <bool kRolling>
-inline void add_cross_pairs(const GatherKernel& kernel, RowBlock block) {
-  ContactSums& sums = *kernel.sums;
-  const std::int32_t block_first_pair = kernel.row_start[block.first];
-  for (std::int64_t i = block.first; i < block.last; ++i) {
-    // The incoming list is in ascending list position: the cross pairs are its first entries.
-    const std::int32_t incoming_first = kernel.incoming_start[i];
-    const std::int32_t incoming_last = kernel.incoming_start[i + 1];
-    std::int32_t cross_end = incoming_first;
-    while (cross_end < incoming_last && kernel.incoming_slot[cross_end] < block_first_pair) {
-      ++cross_end;
+inline void add_cross_pairs(const GatherKernel& kernel, RowBlock block,
+                            std::span<const CrossOutbox> earlier) {
+  ContactSum* const sum = kernel.sums->sum.data();
+  for (auto outbox = earlier.rbegin(); outbox != earlier.rend(); ++outbox) {
+    for (const CrossContact& contact : outbox->contacts) {
+      const std::int32_t j = contact.partner;
+      if (j < block.first || j >= block.last) continue;  // another later block's
+      sum[j].force -= contact.force;
+      sum[j].lever += contact.lever;
+      if constexpr (kRolling) kernel.sums->rolling[j] -= kernel.rolling[contact.slot];
     }
-    if (cross_end == incoming_first) continue;
-    ContactSum sum = sums.sum[i];
-    for (std::int32_t s = cross_end - 1; s >= incoming_first; --s) {
-      const std::int32_t k = kernel.incoming_slot[s];
-      if (!kernel.touching[k]) continue;
-      sum.force -= kernel.pair[k].force;
-      sum.lever += kernel.cross_lever[k];
-      if constexpr (kRolling) sums.rolling[i] -= kernel.rolling[k];
-    }
-    sums.sum[i] = sum;
   }
 }
 
@@ -554,8 +557,9 @@ inline void bin_displacements(const GatherKernel& kernel, std::int64_t first, st
 /// x86-64, picked at load time (the AVX clones have three-operand instructions and fewer
 /// register copies); all give the same bits, as none contracts into FMA.
 void pair_pass(const PairKernel& kernel, RowBlock rows, std::int64_t block_last, bool rolling,
-               ContactBatch& batch, StepTally& tally);
-void cross_pass(const GatherKernel& kernel, RowBlock block, bool rolling);
+               ContactBatch& batch, CrossOutbox& outbox, StepTally& tally);
+void cross_pass(const GatherKernel& kernel, RowBlock block, bool rolling,
+                std::span<const CrossOutbox> earlier);
 void gather_sweep(const GatherKernel& kernel, RowBlock block, bool rolling, bool open_next_step,
                   StepTally& tally, DisplacementBins* bins);
 

@@ -208,24 +208,15 @@ void append_rows(std::span<const Eigen::Vector3d> position, std::span<const doub
   }
 }
 
-/// The incoming lists: for each particle, the list positions where it is the partner j; and the
-/// bounds that tell a thread which rows and records lie across its block's end.
-void build_incoming(std::size_t n, NeighborList& list) {
-  list.incoming_start.assign(n + 1, 0);
-  for (const std::int32_t j : list.partner) ++list.incoming_start[j + 1];
-  std::partial_sum(list.incoming_start.begin(), list.incoming_start.end(),
-                   list.incoming_start.begin());
-  list.incoming_slot.resize(list.partner.size());
-  std::vector<std::int32_t> fill(list.incoming_start.begin(), list.incoming_start.end() - 1);
-  for (std::size_t k = 0; k < list.partner.size(); ++k) {
-    list.incoming_slot[fill[list.partner[k]]++] = static_cast<std::int32_t>(k);
-  }
+/// The bounds that tell a thread which of its rows and which particles beyond its block meet a
+/// later block (NeighborList::lowest_slot_from, highest_partner_before).
+void build_block_bounds(std::size_t n, NeighborList& list) {
   const auto pairs = static_cast<std::int32_t>(list.partner.size());
+  // First the lowest slot of each partner, then the minimum over it and the later ones.
   list.lowest_slot_from.assign(n + 1, pairs);
+  for (std::int32_t k = pairs; k-- > 0;) list.lowest_slot_from[list.partner[k]] = k;
   for (std::size_t j = n; j-- > 0;) {
-    const std::int32_t first = list.incoming_start[j];
-    const std::int32_t own = first < list.incoming_start[j + 1] ? list.incoming_slot[first] : pairs;
-    list.lowest_slot_from[j] = std::min(own, list.lowest_slot_from[j + 1]);
+    list.lowest_slot_from[j] = std::min(list.lowest_slot_from[j], list.lowest_slot_from[j + 1]);
   }
   list.highest_partner_before.assign(n + 1, -1);
   for (std::size_t i = 0; i < n; ++i) {
@@ -338,7 +329,7 @@ NeighborList NeighborListBuilder::assemble(std::span<const ListRows> ranges) con
   if (next != static_cast<std::int64_t>(n)) {
     throw std::logic_error("NeighborListBuilder: the ranges of rows do not cover the particles");
   }
-  build_incoming(n, list);
+  build_block_bounds(n, list);
   build_base_pairs(position_, radius_, geometry_, max_radius_, list);
   return list;
 }

@@ -4,9 +4,9 @@
 // Pairs of flowing particles form a half list (each pair once, j > i in working order) in
 // compressed rows; a pair is listed when its centre distance is below r_i + r_j + skin, so the
 // list stays complete until some particle has moved skin / 2 from where the list was built.
-// Each pair carries its periodic image: branch = x_i - x_j + shift(image). The incoming lists
-// (slots where a particle is the partner j) let forces be gathered per particle in a fixed
-// order, without atomics. Contacts with the fixed base spheres form a per-particle list.
+// Each pair carries its periodic image: branch = x_i - x_j + shift(image). Two bounds per row
+// boundary tell a thread which of its rows and which particles beyond its block meet a later
+// block. Contacts with the fixed base spheres form a per-particle list.
 // Each pair also keeps its surface gap at the build, |branch| - (r_i + r_j). A row holds its
 // pairs in descending gap (ties by partner index), so that the force pass, which runs over a row
 // from its last entry to its first, meets them nearest first and can stop at the first that
@@ -53,8 +53,6 @@ struct NeighborList {
   std::vector<std::int32_t> partner;    // j of each slot
   std::vector<std::uint8_t> image;      // ImageShifts code of each slot
   std::vector<float> gap;  // surface gap at the build, rounded down to a float; rows descending
-  std::vector<std::int32_t> incoming_start;  // N + 1
-  std::vector<std::int32_t> incoming_slot;   // slots where the particle is j, ascending
   // N + 1: the lowest slot whose partner is the particle or a later one (pair_count() past the
   // last), so that the rows before that slot's row list no partner from the particle on
   std::vector<std::int32_t> lowest_slot_from;
@@ -88,7 +86,7 @@ struct ListRows {
 
 /// Builds the lists in ranges of rows that threads can share: the constructor bins the
 /// particles, build_rows() fills a range (concurrently for disjoint ranges), assemble() joins
-/// the ranges in order and adds the incoming and base lists. Any ranges that tile the particles
+/// the ranges in order and adds the row-boundary bounds and the base lists. Any ranges that tile the particles
 /// give the same list, bit for bit. The spans must outlive the builder.
 class NeighborListBuilder {
  public:

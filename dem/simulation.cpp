@@ -304,7 +304,6 @@ void Simulation::clear_contacts() {
   const std::size_t base_pairs = list_.base_pair_count();
   const bool rolling = law_.params().rolling_friction > 0.0;
   pair_.assign(pairs, kernels::PairRecord{});
-  cross_lever_.assign(pairs, Eigen::Vector3d::Zero());
   sums_.reset(state_.particles.size(), rolling);
   rolling_.assign(rolling ? pairs : 0, Eigen::Vector3d::Zero());
   touching_.assign(pairs, 0);
@@ -371,7 +370,6 @@ kernels::PairKernel Simulation::pair_kernel() {
           nullptr,  // near_reach: run() sets it
           kInfinity,
           pair_.data(),
-          cross_lever_.data(),
           rolling_.data(),
           touching_.data(),
           &sums_,
@@ -394,12 +392,6 @@ kernels::GatherKernel Simulation::gather_kernel() {
           p.torque.data(),
           inverse_mass_.data(),
           &sums_,
-          list_.row_start.data(),
-          list_.incoming_start.data(),
-          list_.incoming_slot.data(),
-          touching_.data(),
-          pair_.data(),
-          cross_lever_.data(),
           rolling_.data(),
           list_.base_start.data(),
           list_.base_partner.data(),
@@ -491,6 +483,8 @@ void Simulation::run(std::int64_t steps) {
   std::optional<PassProgress> passes;
   // Per thread, an exception from its part of a rebuild (the simulation is then unusable).
   std::vector<std::exception_ptr> rebuild_errors(static_cast<std::size_t>(threads_));
+  // Per thread, the touching cross pairs of its last pass, for the later blocks' threads.
+  std::vector<kernels::CrossOutbox> outboxes(static_cast<std::size_t>(threads_));
   // Written by thread 0 only: the steps done, the last step's tally, the large overlaps.
   std::int64_t done = 0;
   kernels::StepTally last;
@@ -630,9 +624,12 @@ void Simulation::run(std::int64_t steps) {
       // The later blocks' records that those rows read come from another core's cache:
       // fetched first, many at a time.
       kernels::fetch_records_beyond(pairs, list_, block.last);
-      kernels::pair_pass(pairs, listing, block.last, rolling, batch, tally);
+      kernels::CrossOutbox& outbox = outboxes[static_cast<std::size_t>(thread)];
+      outbox.contacts.clear();  // the later threads read it before the barrier
+      kernels::pair_pass(pairs, listing, block.last, rolling, batch, outbox, tally);
       passes->publish(thread, static_cast<std::uint64_t>(s + 1));
-      kernels::pair_pass(pairs, {block.first, listing.first}, block.last, rolling, batch, tally);
+      kernels::pair_pass(pairs, {block.first, listing.first}, block.last, rolling, batch, outbox,
+                         tally);
       if (full_pass) {  // its touching flags are exact: the maxima count from here
         reach_sq = now_sq;
         reach_motion = now_motion;
@@ -646,7 +643,10 @@ void Simulation::run(std::int64_t steps) {
         passes->wait_for_earlier(thread, static_cast<std::uint64_t>(s + 1), spin);
       }
       const auto gather_from = std::chrono::steady_clock::now();
-      if (block.first > 0) kernels::cross_pass(gather, block, rolling);
+      if (block.first > 0) {
+        kernels::cross_pass(gather, block, rolling,
+                            std::span(outboxes).first(static_cast<std::size_t>(thread)));
+      }
       const bool open_next_step = s + 1 < steps;
       TallyShare& share = shares.of_step(s, thread);
       share.bin_moved_sq.assign(height_bins_, 0.0);

@@ -6,7 +6,7 @@
 //   rebuild the list if some particle moved more than skin/2 since the last build
 //   each listed pair once, each thread over its block of rows: the force to both particles'
 //   sums (Newton's third law), except for partners in a later block, which their own thread
-//   adds from the pair's record after the pass ("cross" pairs);
+//   adds after the pass from the block's outbox ("cross" pairs);
 //   per particle: F = its sum + its cross pairs + base contacts + m g; T = -r_i sum n x F (lever
 //   arm -r_i n: the contact point is taken at distance r from each centre along the normal),
 //   then v += dt/2 F/m, w += dt/2 T/I.
@@ -139,7 +139,6 @@ class Simulation {
   std::vector<double> inverse_mass_;
   NeighborList list_;
   std::vector<kernels::PairRecord> pair_;     // per pair: spring, force
-  std::vector<Eigen::Vector3d> cross_lever_;  // per pair, n x F of cross pairs
   std::vector<Eigen::Vector3d> rolling_;      // per pair, rolling torque on i (with rolling friction only)
   std::vector<std::uint8_t> touching_;        // per pair
   // The early exit of the pair pass (dem/force_kernel.h): per particle, the largest squared

@@ -124,16 +124,6 @@ TEST_P(NeighborListTest, EqualsBruteForce) {
       }
     }
 
-    // The incoming lists hold every slot exactly once, under its partner.
-    std::vector<int> seen(list.pair_count(), 0);
-    for (std::size_t j = 0; j < c.position.size(); ++j) {
-      for (int s = list.incoming_start[j]; s < list.incoming_start[j + 1]; ++s) {
-        EXPECT_EQ(list.partner[list.incoming_slot[s]], static_cast<int>(j));
-        ++seen[list.incoming_slot[s]];
-      }
-    }
-    EXPECT_TRUE(std::all_of(seen.begin(), seen.end(), [](int count) { return count == 1; }));
-
     // The bounds at each row boundary b, by brute force over the slots: the lowest slot whose
     // partner is b or later, and the highest partner of the rows before b.
     const int pairs = static_cast<int>(list.pair_count());
@@ -186,7 +176,8 @@ TEST(NeighborListBuilder, AnyRangesOfRowsGiveTheSameListBitForBit) {
     EXPECT_EQ(joined.partner, whole.partner);
     EXPECT_EQ(joined.image, whole.image);
     EXPECT_EQ(joined.gap, whole.gap);
-    EXPECT_EQ(joined.incoming_slot, whole.incoming_slot);
+    EXPECT_EQ(joined.lowest_slot_from, whole.lowest_slot_from);
+    EXPECT_EQ(joined.highest_partner_before, whole.highest_partner_before);
     EXPECT_EQ(joined.base_partner, whole.base_partner);
   }
   std::vector<ListRows> gap(2);  // rows 300..400 missing
