@@ -51,14 +51,17 @@ void expect_bitwise_equal(const State& a, const State& b) {
 }
 
 // The threads' split of the rows follows their measured speed (dem/row_balance.h), so two and
-// three threads also run through splits that differ from run to run: none may change a bit.
-TEST(Determinism, OneTwoAndThreeThreadsGiveBitwiseIdenticalTrajectories) {
+// more threads also run through splits that differ from run to run: none may change a bit.
+// Five threads make blocks thinner than the list's reach (about 80 particles, under one layer
+// of this bed), so that a block's particles receive cross pairs from two earlier blocks, whose
+// outboxes must be added latest first (reversing them fails this test).
+TEST(Determinism, OneTwoThreeAndFiveThreadsGiveBitwiseIdenticalTrajectories) {
   for (const double rolling : {0.0, 0.1}) {
     const State start = stirred_bed(rolling);
     const State one = flow(start, short_flow(start, 1));
     EXPECT_GT(one.neighbor_rebuilds, 5);
     EXPECT_GT(one.contacts.size(), 30u);  // a stirred pile; thousands of collisions on the way
-    for (const int threads : {2, 3}) {
+    for (const int threads : {2, 3, 5}) {
       SCOPED_TRACE(threads);
       expect_bitwise_equal(one, flow(start, short_flow(start, threads)));
     }
