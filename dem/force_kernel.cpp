@@ -34,11 +34,11 @@ template <Rule kRule>
 
 [[gnu::target_clones("avx512f", "avx2", "default"), gnu::flatten]] void pair_pass(
     const PairKernel& kernel, RowBlock rows, std::int64_t block_last, bool rolling,
-    ContactBatch& batch, CrossOutbox& outbox, StepTally& tally) {
+    ContactBatch& batch, StepTally& tally) {
   if (rolling) {
-    pair_rows_rolling(kernel, rows, block_last, outbox, tally);
+    pair_rows_rolling(kernel, rows, block_last, tally);
   } else {
-    pair_rows(kernel, rows, block_last, batch, outbox, tally);
+    pair_rows(kernel, rows, block_last, batch, tally);
   }
 }
 

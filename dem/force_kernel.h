@@ -232,6 +232,7 @@ struct PairKernel {
   double relative_reach;
   PairRecord* pair;
   Eigen::Vector3d* rolling;  // per pair, rolling torque on i (kRolling only)
+  CrossOutbox* outbox;       // the thread's: the pass appends its touching cross pairs
   std::uint8_t* touching;
   ContactSums* sums;
   const contact::HertzMindlin* law;
@@ -284,7 +285,7 @@ inline void end_contact(const PairKernel& kernel, std::int32_t k) {
 /// registers until the row changes gave the same additions but was 10 % slower on one thread
 /// (AMD EPYC, docs/performance.md).
 inline void scatter_batch(const PairKernel& kernel, const ContactBatch& batch,
-                          std::int64_t block_last, CrossOutbox& outbox, StepTally& tally) {
+                          std::int64_t block_last, StepTally& tally) {
   ContactSum* const sum = kernel.sums->sum.data();
   PairRecord* const pair = kernel.pair;
   std::uint8_t* const touching = kernel.touching;
@@ -305,7 +306,7 @@ inline void scatter_batch(const PairKernel& kernel, const ContactBatch& batch,
       sum[j].force -= force;
       sum[j].lever += lever;  // (r_j n) x (-F) = -r_j (n x F): same sign as for i
     } else {
-      outbox.contacts.push_back({force, lever, j, k});
+      kernel.outbox->contacts.push_back({force, lever, j, k});
     }
     touching[k] = 1;
     max_overlap = std::max(max_overlap, batch.overlap[c]);
@@ -350,10 +351,10 @@ inline void fill_touching(const PairKernel& kernel, ContactBatch& batch) {
 
 /// Evaluates and scatters the batch, then empties it.
 inline void flush_batch(const PairKernel& kernel, ContactBatch& batch, std::int64_t block_last,
-                        CrossOutbox& outbox, StepTally& tally) {
+                        StepTally& tally) {
   fill_touching(kernel, batch);
   evaluate_batch(*kernel.law, kernel.dt, batch);
-  scatter_batch(kernel, batch, block_last, outbox, tally);
+  scatter_batch(kernel, batch, block_last, tally);
   batch.count = 0;
 }
 
@@ -376,15 +377,15 @@ inline float float_no_smaller(double x) {
 inline constexpr std::int32_t kPrefetchDistance = 24;
 
 /// The entries of rows [rows.first, rows.last) of the block that ends at `block_last`, without
-/// rolling resistance, last first, the touching cross pairs appended to `outbox`; `batch` is
-/// scratch space.
+/// rolling resistance, last first, the touching cross pairs appended to the kernel's outbox;
+/// `batch` is scratch space.
 /// Whether a listed pair touches is close to a coin toss, so the entries are compacted without
 /// a branch: each is written at the batch's end (with its branch vector, which the law needs),
 /// and the end advances only for a touching pair. The touching ones get the rest of their data
 /// when the batch is flushed (fill_touching).
 [[gnu::flatten]] inline void pair_rows(const PairKernel& kernel, RowBlock rows,
                                        std::int64_t block_last, ContactBatch& batch,
-                                       CrossOutbox& outbox, StepTally& tally) {
+                                       StepTally& tally) {
   // The arrays in locals: the stores to the batch and the byte-wide touching flags may alias
   // anything, and would make the compiler reload every pointer of the kernel per entry.
   const SphereRecord* const sphere = kernel.sphere;
@@ -407,7 +408,7 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
          chunk_end -= ContactBatch::kCapacity) {
       const std::int32_t chunk = std::max(row_first, chunk_end - ContactBatch::kCapacity);
       if (batch.count + (chunk_end - chunk) > ContactBatch::kCapacity) {
-        flush_batch(kernel, batch, block_last, outbox, tally);
+        flush_batch(kernel, batch, block_last, tally);
       }
       int count = batch.count;
       std::int32_t k = chunk_end - 1;
@@ -442,13 +443,12 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
       if (row_done) break;
     }
   }
-  flush_batch(kernel, batch, block_last, outbox, tally);
+  flush_batch(kernel, batch, block_last, tally);
 }
 
 /// pair_rows with rolling resistance, one contact at a time.
 [[gnu::flatten]] inline void pair_rows_rolling(const PairKernel& kernel, RowBlock rows,
-                                               std::int64_t block_last, CrossOutbox& outbox,
-                                               StepTally& tally) {
+                                               std::int64_t block_last, StepTally& tally) {
   ContactSums& sums = *kernel.sums;
   for (std::int64_t i = rows.last - 1; i >= rows.first; --i) {
     const Eigen::Vector3d x_i = kernel.sphere[i].position;
@@ -490,7 +490,7 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
         sums.sum[j].lever += lever;
         sums.rolling[j] -= result.rolling_torque_on_i;
       } else {
-        outbox.contacts.push_back({result.force_on_i, lever, j, k});
+        kernel.outbox->contacts.push_back({result.force_on_i, lever, j, k});
       }
       kernel.touching[k] = 1;
       tally.max_overlap = std::max(tally.max_overlap, overlap);
@@ -557,7 +557,7 @@ inline void bin_displacements(const GatherKernel& kernel, std::int64_t first, st
 /// x86-64, picked at load time (the AVX clones have three-operand instructions and fewer
 /// register copies); all give the same bits, as none contracts into FMA.
 void pair_pass(const PairKernel& kernel, RowBlock rows, std::int64_t block_last, bool rolling,
-               ContactBatch& batch, CrossOutbox& outbox, StepTally& tally);
+               ContactBatch& batch, StepTally& tally);
 void cross_pass(const GatherKernel& kernel, RowBlock block, bool rolling,
                 std::span<const CrossOutbox> earlier);
 void gather_sweep(const GatherKernel& kernel, RowBlock block, bool rolling, bool open_next_step,

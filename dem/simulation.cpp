@@ -371,6 +371,7 @@ kernels::PairKernel Simulation::pair_kernel() {
           kInfinity,
           pair_.data(),
           rolling_.data(),
+          nullptr,  // outbox: run() sets each thread's
           touching_.data(),
           &sums_,
           &law_,
@@ -624,12 +625,11 @@ void Simulation::run(std::int64_t steps) {
       // The later blocks' records that those rows read come from another core's cache:
       // fetched first, many at a time.
       kernels::fetch_records_beyond(pairs, list_, block.last);
-      kernels::CrossOutbox& outbox = outboxes[static_cast<std::size_t>(thread)];
-      outbox.contacts.clear();  // the later threads read it before the barrier
-      kernels::pair_pass(pairs, listing, block.last, rolling, batch, outbox, tally);
+      pairs.outbox = &outboxes[static_cast<std::size_t>(thread)];
+      pairs.outbox->contacts.clear();  // the later threads read it before the barrier
+      kernels::pair_pass(pairs, listing, block.last, rolling, batch, tally);
       passes->publish(thread, static_cast<std::uint64_t>(s + 1));
-      kernels::pair_pass(pairs, {block.first, listing.first}, block.last, rolling, batch, outbox,
-                         tally);
+      kernels::pair_pass(pairs, {block.first, listing.first}, block.last, rolling, batch, tally);
       if (full_pass) {  // its touching flags are exact: the maxima count from here
         reach_sq = now_sq;
         reach_motion = now_motion;
