@@ -86,8 +86,8 @@ struct ListRows {
 
 /// Builds the lists in ranges of rows that threads can share: the constructor bins the
 /// particles, build_rows() fills a range (concurrently for disjoint ranges), assemble() joins
-/// the ranges in order and adds the row-boundary bounds and the base lists. Any ranges that tile the particles
-/// give the same list, bit for bit. The spans must outlive the builder.
+/// the ranges in order and adds the row-boundary bounds and the base lists. Any ranges that
+/// tile the particles give the same list, bit for bit. The spans must outlive the builder.
 class NeighborListBuilder {
  public:
   NeighborListBuilder(std::span<const Eigen::Vector3d> position, std::span<const double> radius,
