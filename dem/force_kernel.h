@@ -89,6 +89,7 @@ struct CrossContact {
 /// Written by the block's thread alone, read by the later blocks' threads once it has
 /// published its rows listing them; dense, so that they read few cache lines of another core,
 /// and none of its pair records (whose lines it would then have to take back to write them).
+/// On a cache line of its own: the writer moves the vector's end at every contact it appends.
 struct alignas(64) CrossOutbox {
   std::vector<CrossContact> contacts;
 };
