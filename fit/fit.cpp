@@ -94,6 +94,10 @@ void FitOptions::validate() const {
     throw FitInputError("fit.min_reciprocal_condition_number: must satisfy 0 < r < 1");
   }
   if (max_iterations < 1) throw FitInputError("fit.max_iterations: must be >= 1");
+  if (!(misspecified_below_p > 0.0 && misspecified_below_p < 1.0)) {
+    throw FitInputError("fit.misspecified_below_p = " + std::to_string(misspecified_below_p) +
+                        ": must satisfy 0 < p < 1");
+  }
   for (const auto& [label, b] : bounds) {
     if (!(b.lower < b.upper)) throw FitInputError("fit.bounds." + label + ": need lower < upper");
   }
@@ -108,6 +112,19 @@ const ParameterEstimate* FitResult::parameter(const std::string& label) const {
   }
   return nullptr;
 }
+double FitResult::covariance_of(const std::string& a, const std::string& b) const {
+  const auto index = [&](const std::string& label) {
+    return static_cast<std::size_t>(
+        std::find(correlation_labels.begin(), correlation_labels.end(), label) -
+        correlation_labels.begin());
+  };
+  const std::size_t n = correlation_labels.size();
+  const std::size_t i = index(a);
+  const std::size_t j = index(b);
+  if (i >= n || j >= n || covariance.size() != n * n) return std::nan("");
+  return covariance[i * n + j];
+}
+
 FitResult fit_points(std::span<const RheologyPoint> points, const FitOptions& options) {
   options.validate();
   std::vector<LawBlock> blocks = detail::selected_blocks(options);

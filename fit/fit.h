@@ -3,13 +3,17 @@
 // fit_points: ONE Ceres problem over every selected law, from data points (bin-level points
 //   from the bulk of each run, or bulk averages). Each residual is weighted by its measured
 //   error bar; the error in I enters through the effective variance
-//   sigma_eff^2 = sigma_y^2 + (df/dI)^2 sigma_I^2 (Orear, Am. J. Phys. 50, 912, 1982).
+//   sigma_eff^2 = sigma_y^2 + (df/dI)^2 sigma_I^2 (Orear, Am. J. Phys. 50, 912, 1982), or, the
+//   default, as errors in variables: one latent true I per point shared by its four ratios, so
+//   that the laws' parameters are correlated as the shared I makes them.
 // fit_profiles: the global fit: the laws' parameters are fitted so that the profiles predicted
 //   through fit/bulk_model.h (v_x(y), phi, P, |tau_yx|, N1, N2) match the DEM profiles of every
 //   run at once. The bulk I of each run is the root of the bulk balance; its derivative with
 //   respect to the parameters comes from the implicit function theorem.
-// Both report standard errors and correlations from ceres::Covariance, chi^2/dof, AIC, BIC, and
-// flag the parameters the data do not determine (docs/rheology.md, "Unidentifiable").
+// Both report the full covariance of the laws' parameters from ceres::Covariance, scaled by
+// chi^2/dof where chi^2's p-value judges the model misspecified, standard errors and
+// correlations from it, chi^2/dof, AIC, BIC, and flag the parameters the data do not determine
+// (docs/rheology.md, "Covariance" and "Unidentifiable").
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -46,9 +50,10 @@ struct RheologyPoint {
 };
 
 /// How errors in I enter the point-wise fit: not at all; through the effective variance
-/// sigma_y^2 + (df/dI)^2 sigma_I^2; or as errors in variables, with one latent true I per point
-/// (a nuisance parameter shared by that point's four ratios, tied to the measured I by
-/// (I_measured - I) / sigma_I).
+/// sigma_y^2 + (df/dI)^2 sigma_I^2, which treats the one measured I as independent for each
+/// ratio (no residual touches two laws: every cross-law covariance is 0); or, the default, as
+/// errors in variables, with one latent true I per point (a nuisance parameter shared by that
+/// point's four ratios, tied to the measured I by (I_measured - I) / sigma_I).
 enum class InertialErrors { kIgnore, kEffectiveVariance, kLatent };
 enum class LossKind { kNone, kHuber, kCauchy };
 
@@ -62,7 +67,7 @@ struct LawSelection {
 
 struct FitOptions {
   LawSelection laws;
-  InertialErrors inertial_errors = InertialErrors::kEffectiveVariance;
+  InertialErrors inertial_errors = InertialErrors::kLatent;
   LossKind loss = LossKind::kNone;
   double loss_scale = 1.0;  // in units of the error bar (residuals are normalised)
   /// Overrides of a law's default bounds and start values, keyed "law.parameter" ("mk.c2").
@@ -75,6 +80,10 @@ struct FitOptions {
   /// Jacobian rank test: eigenvalues of J^T J below this times the largest span the null space.
   double min_reciprocal_condition_number = 1.0e-12;
   int max_iterations = 500;
+  /// The model is judged misspecified, and the covariance scaled by chi^2/dof, when the
+  /// probability of a chi^2 at least as large as the one found, for a correct model with
+  /// correct error bars, is below this (docs/rheology.md, "Covariance").
+  double misspecified_below_p = 0.01;
   PredictOptions predict;  // the profile fit's root search
 
   /// Throws FitInputError naming the field and bound; also rejects unknown law names and a law
@@ -112,13 +121,21 @@ struct ResidualGroup {
 struct FitResult {
   std::string method;  // "pointwise" or "profile"
   std::vector<FittedLaw> laws;
-  /// Labels "law.parameter" of the rows and columns of `correlation`; null where either
-  /// parameter is unidentifiable.
+  /// Labels "law.parameter" of the rows and columns of `covariance` and `correlation`.
   std::vector<std::string> correlation_labels;
+  /// Row-major covariance of the laws' parameters, marginal over any latent I, already
+  /// multiplied by covariance_scale; NaN in the rows and columns of unidentifiable parameters.
+  std::vector<double> covariance;
+  /// Null where either parameter is unidentifiable.
   std::vector<std::vector<std::optional<double>>> correlation;
   std::vector<ResidualGroup> groups;
   double chi2 = 0.0;  // sum of squared normalised residuals, without the robust loss
   double chi2_per_dof = 0.0;
+  /// P(chi^2_dof >= chi2): NaN without degrees of freedom.
+  double chi2_p_value = 0.0;
+  /// chi2_per_dof where chi2_p_value < options.misspecified_below_p, else 1: the factor the
+  /// covariance and (squared) the standard errors carry.
+  double covariance_scale = 1.0;
   double aic = 0.0;        // chi2 + 2k
   double bic = 0.0;        // chi2 + k ln(n)
   std::size_t points = 0;  // data points (point-wise) or profile samples (profile)
@@ -134,6 +151,11 @@ struct FitResult {
 
   /// The estimate of "law.parameter"; nullptr if there is none.
   const ParameterEstimate* parameter(const std::string& label) const;
+  /// The covariance between "law.parameter" labels a and b; NaN if either is absent or
+  /// unidentifiable.
+  double covariance_of(const std::string& a, const std::string& b) const;
+  /// Whether the covariance was scaled by chi^2/dof (the model judged misspecified).
+  bool misspecified() const { return covariance_scale != 1.0; }
 };
 
 /// Throws FitInputError on invalid options or points, or when no residual remains.

@@ -66,6 +66,7 @@ void to_json(nlohmann::json& j, const FitOptions& o) {
        {"parameter_scale", o.parameter_scale},
        {"min_reciprocal_condition_number", o.min_reciprocal_condition_number},
        {"max_iterations", o.max_iterations},
+       {"misspecified_below_p", o.misspecified_below_p},
        {"predict",
         {{"normal_stress_differences", o.predict.normal_stress_differences},
          {"inertial_max", o.predict.inertial_max},
@@ -97,6 +98,7 @@ void from_json(const nlohmann::json& j, FitOptions& o) {
   o.min_reciprocal_condition_number =
       j.value("min_reciprocal_condition_number", o.min_reciprocal_condition_number);
   o.max_iterations = j.value("max_iterations", o.max_iterations);
+  o.misspecified_below_p = j.value("misspecified_below_p", o.misspecified_below_p);
   if (j.contains("predict")) {
     const auto& p = j.at("predict");
     o.predict.normal_stress_differences =
@@ -133,6 +135,8 @@ void to_json(nlohmann::json& j, const FitResult& r) {
     for (const auto& c : row) jr.push_back(detail::optional_to_json(c));
     correlation.push_back(jr);
   }
+  nlohmann::json covariance = nlohmann::json::array();
+  for (const double c : r.covariance) covariance.push_back(finite_or_null(c));
   nlohmann::json groups = nlohmann::json::array();
   for (const auto& g : r.groups) {
     groups.push_back({{"name", g.name}, {"chi2", g.chi2}, {"residuals", g.residuals}});
@@ -140,10 +144,13 @@ void to_json(nlohmann::json& j, const FitResult& r) {
   j = {{"method", r.method},
        {"laws", laws},
        {"correlation_labels", r.correlation_labels},
+       {"covariance", covariance},
        {"correlation", correlation},
        {"groups", groups},
        {"chi2", r.chi2},
        {"chi2_per_dof", finite_or_null(r.chi2_per_dof)},
+       {"chi2_p_value", finite_or_null(r.chi2_p_value)},
+       {"covariance_scale", r.covariance_scale},
        {"aic", r.aic},
        {"bic", r.bic},
        {"points", r.points},
@@ -189,12 +196,20 @@ void from_json(const nlohmann::json& j, FitResult& r) {
     }
     r.correlation.push_back(std::move(row));
   }
+  // Fits stored before the covariance was kept have none: the empty vector says so.
+  if (j.contains("covariance")) {
+    for (const auto& c : j.at("covariance")) {
+      r.covariance.push_back(c.is_null() ? std::nan("") : c.get<double>());
+    }
+  }
   for (const auto& jg : j.at("groups")) {
     r.groups.push_back({jg.at("name").get<std::string>(), jg.at("chi2").get<double>(),
                         jg.at("residuals").get<std::size_t>()});
   }
   j.at("chi2").get_to(r.chi2);
   r.chi2_per_dof = number_or_nan(j, "chi2_per_dof");
+  r.chi2_p_value = j.contains("chi2_p_value") ? number_or_nan(j, "chi2_p_value") : std::nan("");
+  r.covariance_scale = j.value("covariance_scale", 1.0);
   j.at("aic").get_to(r.aic);
   j.at("bic").get_to(r.bic);
   j.at("points").get_to(r.points);

@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <Eigen/SVD>
+#include <boost/math/distributions/chi_squared.hpp>
 
 #include <algorithm>
 #include <limits>
@@ -108,6 +109,12 @@ Eigen::MatrixXd covariance_of(ceres::Problem& problem, std::vector<LawBlock>& bl
   return covariance;
 }
 
+/// P(X >= chi2) for X ~ chi^2 with `dof` degrees of freedom.
+double chi2_survival(double chi2, double dof) {
+  const boost::math::chi_squared_distribution<double> distribution(dof);
+  return boost::math::cdf(boost::math::complement(distribution, std::max(chi2, 0.0)));
+}
+
 std::string format(double x) {
   std::ostringstream out;
   out.precision(3);
@@ -206,6 +213,10 @@ FitResult assemble(ceres::Problem& problem, std::vector<LawBlock>& blocks,
   result.chi2_per_dof = n > k ? result.chi2 / (n - k) : std::nan("");  // null in JSON
   result.aic = result.chi2 + 2.0 * k;
   result.bic = result.chi2 + k * std::log(n);
+  result.chi2_p_value = n > k ? chi2_survival(result.chi2, n - k) : std::nan("");
+  result.covariance_scale = result.chi2_p_value < options.misspecified_below_p
+                                ? result.chi2_per_dof
+                                : 1.0;  // a NaN p-value (no dof) compares false: unscaled
 
   const std::vector<bool> null_space =
       null_space_parameters(problem, blocks, options.min_reciprocal_condition_number);
@@ -213,6 +224,7 @@ FitResult assemble(ceres::Problem& problem, std::vector<LawBlock>& blocks,
       std::find(null_space.begin(), null_space.end(), true) != null_space.end();
   bool full_rank = false;
   const Eigen::MatrixXd covariance =
+      result.covariance_scale *
       covariance_of(problem, blocks, options, rank_deficient, &full_rank);
   result.covariance_computed = covariance.allFinite() || full_rank;
 
@@ -261,11 +273,13 @@ FitResult assemble(ceres::Problem& problem, std::vector<LawBlock>& blocks,
   }
   const auto count = identifiable.size();
   result.correlation.assign(count, std::vector<std::optional<double>>(count));
+  result.covariance.assign(count * count, std::nan(""));
   for (std::size_t i = 0; i < count; ++i) {
     for (std::size_t j = 0; j < count; ++j) {
       if (!identifiable[i] || !identifiable[j]) continue;
       const auto ii = static_cast<Eigen::Index>(i);
       const auto jj = static_cast<Eigen::Index>(j);
+      result.covariance[i * count + j] = covariance(ii, jj);
       result.correlation[i][j] =
           covariance(ii, jj) / std::sqrt(covariance(ii, ii) * covariance(jj, jj));
     }

@@ -42,6 +42,7 @@ db::FitResult to_catalog(const fit::FitResult& result, const std::vector<db::Exe
       result.chi2_per_dof,
       result.aic,
       result.bic};
+  stored.covariance = result.covariance;  // scaled by chi^2/dof where judged misspecified
   stored.runs = runs;
   stored.options = options;
   stored.solver_report = result.ceres_report;

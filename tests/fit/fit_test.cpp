@@ -69,8 +69,9 @@ TEST(FitPoints, RecoversPaperParametersWithinTwoSigma) {
   // chi^2/dof of a correct model with correct errors: 1 +- sqrt(2/dof) = 1 +- 0.056 here;
   // 4 sigma of that (0.78-1.22) tolerates the effective-variance approximation.
   EXPECT_NEAR(fit.chi2_per_dof, 1.0, 0.22);
+  EXPECT_FALSE(fit.misspecified());
   EXPECT_EQ(fit.points, 160u);
-  EXPECT_EQ(fit.residuals, 640u);
+  EXPECT_EQ(fit.residuals, 640u + 160u);  // four ratios and the measured I of each point
   EXPECT_EQ(fit.runs.size(), 16u);
   EXPECT_NEAR(fit.calibrated.inertial_min, 0.05, 0.01);
   EXPECT_NEAR(fit.calibrated.inertial_max, 1.9, 0.1);
@@ -78,16 +79,20 @@ TEST(FitPoints, RecoversPaperParametersWithinTwoSigma) {
   EXPECT_NEAR(*fit.correlation[0][0], 1.0, 1e-12);
 }
 
-// Errors in variables: one latent true I per point, shared by its four ratios. On the same data
-// it must also recover every parameter within 2 sigma (why 2: as above), and agree with the
-// effective-variance fit to within one of its std errors: both are consistent estimators of the
-// same parameters from the same data and differ only in how the 2 % error in I enters.
+// Errors in variables (the default): one latent true I per point, shared by its four ratios. The
+// effective-variance fit of the same data must also recover every parameter within 2 sigma (why
+// 2: as above), and agree with the latent fit to within one of its std errors: both are
+// consistent estimators of the same parameters from the same data and differ only in how the
+// 2 % error in I enters.
 TEST(FitPoints, LatentInertialNumbersAgreeWithEffectiveVariance) {
   const auto points = paper_points(2025);
-  FitOptions latent;
-  latent.inertial_errors = InertialErrors::kLatent;
-  const auto a = fit_points(points, latent);
-  const auto b = fit_points(points, FitOptions{});
+  FitOptions effective;
+  effective.inertial_errors = InertialErrors::kEffectiveVariance;
+  const auto a = fit_points(points, FitOptions{});
+  const auto b = fit_points(points, effective);
+  ASSERT_TRUE(b.solution_usable) << b.ceres_report;
+  EXPECT_EQ(b.residuals, 640u);
+  EXPECT_NEAR(b.chi2_per_dof, 1.0, 0.22);
   ASSERT_TRUE(a.solution_usable) << a.ceres_report;
   EXPECT_EQ(a.parameters, 12u + 160u);
   EXPECT_EQ(a.residuals, 640u + 160u);
@@ -97,8 +102,9 @@ TEST(FitPoints, LatentInertialNumbersAgreeWithEffectiveVariance) {
   for (std::size_t i = 0; i < truth.size(); ++i) {
     const auto* ea = a.parameter(truth[i].first);
     const auto* eb = b.parameter(truth[i].first);
-    ASSERT_TRUE(ea && ea->identifiable) << truth[i].first;
+    ASSERT_TRUE(ea && ea->identifiable && eb && eb->identifiable) << truth[i].first;
     EXPECT_LT(std::abs(p[i]), 2.0) << truth[i].first;
+    EXPECT_LT(std::abs(*eb->value - truth[i].second), 2.0 * *eb->std_error) << truth[i].first;
     EXPECT_LT(std::abs(*ea->value - *eb->value), *eb->std_error) << truth[i].first;
   }
   EXPECT_NEAR(a.chi2_per_dof, 1.0, 0.22);  // as for the effective-variance fit
@@ -156,8 +162,17 @@ TEST(FitPoints, InformationCriteriaPreferTheGeneratingModel) {
   EXPECT_GT(*jfp_mu.bic - *mk_mu.bic, 10.0);
   EXPECT_GT(jfp.aic - mk.aic, 10.0);
   EXPECT_GT(jfp.bic - mk.bic, 10.0);
-  // Same data, same other laws: the phi, N1, N2 parts are identical.
-  EXPECT_NEAR(mk.laws[1].chi2.value(), jfp.laws[1].chi2.value(), 1e-6);
+  // JFP cannot bend down past I ~ 1.7: chi^2's p-value judges it misspecified, MK not.
+  EXPECT_TRUE(jfp.misspecified()) << jfp.chi2_p_value;
+  EXPECT_FALSE(mk.misspecified()) << mk.chi2_p_value;
+  // With the effective variance no residual touches two laws, so the phi, N1, N2 parts of the
+  // two fits are identical (with the latent I they move with the friction law's pull on I).
+  FitOptions effective;
+  effective.inertial_errors = InertialErrors::kEffectiveVariance;
+  FitOptions effective_jfp = effective;
+  effective_jfp.laws.friction = "jfp";
+  EXPECT_NEAR(fit_points(points, effective).laws[1].chi2.value(),
+              fit_points(points, effective_jfp).laws[1].chi2.value(), 1e-6);
 }
 
 // One angle: the bulk bins of a single run all sit at I = 0.4 (measured with 1.2 % noise); a
@@ -217,7 +232,7 @@ TEST(FitPoints, RankDeficientJacobianIsDetected) {
 TEST(FitPoints, FewerResidualsThanParametersIsUnidentifiableNotAnError) {
   const auto points = paper_points(4, 2);
   const auto fit = fit_points(points, FitOptions{});
-  EXPECT_EQ(fit.residuals, 8u);
+  EXPECT_EQ(fit.residuals, 8u + 2u);  // four ratios and the measured I of each point
   for (const auto& law : fit.laws) {
     for (const auto& e : law.parameters) {
       EXPECT_EQ(e.identifiable, law.law == "n1_linear")

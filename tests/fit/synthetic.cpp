@@ -9,7 +9,7 @@ namespace chuteflow::fit::testing {
 std::vector<RheologyPoint> synthetic_points(const Rheology& truth, int count, double i_min,
                                             double i_max, const PointNoise& noise, int runs,
                                             std::mt19937& random) {
-  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::normal_distribution<double> gauss(0.0, noise.understated);
   std::vector<RheologyPoint> points;
   for (int k = 0; k < count; ++k) {
     const double i_true = i_min + (i_max - i_min) * (count == 1 ? 0.0 : k / (count - 1.0));

@@ -10,7 +10,7 @@
 namespace chuteflow::fit::testing {
 
 /// Error bars of synthetic points: sigma_I = i_relative I + i_absolute, and absolute errors of
-/// each ratio.
+/// each ratio. The noise drawn is `understated` times the error bars stated (1: correct bars).
 struct PointNoise {
   double i_relative = 0.02;
   double i_absolute = 0.002;
@@ -18,6 +18,7 @@ struct PointNoise {
   double phi = 0.004;
   double n1 = 0.01;
   double n2 = 0.01;
+  double understated = 1.0;
 };
 
 /// `count` points with true I spread uniformly over [i_min, i_max], values from the laws at the
