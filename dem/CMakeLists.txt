@@ -1,10 +1,13 @@
 # chuteflow::dem — the DEM engine: particles, contact laws, neighbour search, integration,
-# the settle and flow drivers, and per-snapshot measurement kernels (measure/). No I/O.
+# the settle and flow drivers, per-snapshot measurement kernels (measure/) and the state's
+# exchange formats as text (io/: LAMMPS data, dump, VTK). No file or catalog I/O.
 add_library(chuteflow_dem STATIC
   base.cpp
   drivers/flow.cpp
   drivers/settle.cpp
   force_kernel.cpp
+  io/lammps_data.cpp
+  io/state_files.cpp
   neighbor_list.cpp
   presets.cpp
   row_balance.cpp

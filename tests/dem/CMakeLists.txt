@@ -20,6 +20,11 @@ chuteflow_add_test(dem_liggghts_law_test
   SOURCES liggghts_law_test.cpp
   LIBS chuteflow::dem)
 
+# LAMMPS/LIGGGHTS data files: parser, errors, State export -> import.
+chuteflow_add_test(dem_lammps_data_test
+  SOURCES lammps_data_test.cpp
+  LIBS chuteflow::dem)
+
 # The full paper scene (8000 particles on a 20 d x 20 d base): minutes.
 chuteflow_add_test(dem_engine_slow_test
   SOURCES settle_paper_test.cpp
