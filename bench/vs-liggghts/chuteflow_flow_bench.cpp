@@ -8,7 +8,11 @@
 //   chuteflow_flow_bench flow --state bed.state --theta 26 --steps 9360 --threads 1
 //     tilts the bed and times Simulation::advance(steps), the step loop alone, as LIGGGHTS'
 //     "Loop time" does; with --dump-every K it writes LIGGGHTS-format snapshots instead (for
-//     validate.sh; the loop time then includes the writing).
+//     validate.sh; the loop time then includes the writing). With --data FILE instead of --state
+//     it starts from a LIGGGHTS/LAMMPS data file (dem/io/state_files.h), as the reference codes
+//     do: the same positions, velocities and spins, no contact history.
+//   chuteflow_flow_bench export --state S --data F --dump F --vtk F
+//     writes a State as a data file, a `dump custom` frame and VTK (base spheres and ids).
 // The scene is that of bench/reference, dem::liggghts_comparison_scene (E = 1e7 Pa, nu = 0.3,
 // e_n = 0.5 with the LIGGGHTS damping law, mu = 0.5, dt = tau/3120, skin 0.5 d, square base of
 // 2 d spheres).
@@ -32,6 +36,8 @@
 
 #include "dem/drivers/settle.h"
 #include "dem/errors.h"
+#include "dem/io/lammps_data.h"
+#include "dem/io/state_files.h"
 #include "dem/presets.h"
 #include "dem/scene.h"
 #include "dem/serialization.h"
@@ -43,16 +49,10 @@ namespace {
 
 using chuteflow::dem::State;
 
-constexpr double kBaseDensityFactor = 1.0e6;  // base spheres of (near) infinite mass, m* = m_i
-
 long peak_rss_kb() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   return usage.ru_maxrss;
-}
-
-double wrap(double x, double period) {
-  return x - period * std::floor(x / period);
 }
 
 void write_state(const State& state, const std::string& path) {
@@ -70,75 +70,44 @@ State read_state(const std::string& path) {
   return chuteflow::dem::deserialize(std::as_bytes(std::span(raw)));
 }
 
-/// The bed as a LIGGGHTS/LAMMPS data file in SI, in the layout of bench/reference/make_scene.py:
-/// type 1 the flowing spheres (in id order), type 2 the fixed base spheres.
-void write_liggghts_data(const State& state, const std::string& path) {
-  const chuteflow::units::ReferenceScales& ref = state.scene.reference;
-  const double d = ref.diameter_m;
-  const double speed = std::sqrt(ref.gravity_m_s2 * d);
-  const double box_x = state.scene.box_x;
-  const double box_z = state.scene.box_z;
-  const chuteflow::dem::Particles& p = state.particles;
-  std::vector<std::size_t> by_id(p.size());
-  double top = 0.0;
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    by_id[static_cast<std::size_t>(p.id[k])] = k;
-    top = std::fmax(top, p.position[k].y());
-  }
-  std::ofstream out(path);
-  out.precision(10);
-  out << "chuteflow settled bed (" << p.size() << " particles, " << box_x << " d x " << box_z
-      << " d, seed " << state.scene.seed << ")\n\n"
-      << p.size() + state.base_position.size() << " atoms\n2 atom types\n\n"
-      << "0 " << box_x * d << " xlo xhi\n"
-      << -(state.base_radius + 0.5) * d << ' ' << (top + 40.0) * d << " ylo yhi\n"
-      << "0 " << box_z * d << " zlo zhi\n\nAtoms\n\n";
-  std::size_t atom = 1;
-  for (const std::size_t k : by_id) {
-    const Eigen::Vector3d& x = p.position[k];
-    out << atom++ << " 1 " << 2.0 * p.radius[k] * d << ' ' << ref.density_kg_m3 << ' '
-        << wrap(x.x(), box_x) * d << ' ' << x.y() * d << ' ' << wrap(x.z(), box_z) * d << '\n';
-  }
-  for (const Eigen::Vector3d& b : state.base_position) {
-    out << atom++ << " 2 " << 2.0 * state.base_radius * d << ' '
-        << ref.density_kg_m3 * kBaseDensityFactor << ' ' << b.x() * d << ' ' << b.y() * d << ' '
-        << b.z() * d << '\n';
-  }
-  out << "\nVelocities\n\n";
-  atom = 1;
-  for (const std::size_t k : by_id) {
-    const Eigen::Vector3d v = p.velocity[k] * speed;
-    const Eigen::Vector3d w = p.angular_velocity[k] / ref.time_s();
-    out << atom++ << ' ' << v.x() << ' ' << v.y() << ' ' << v.z() << ' ' << w.x() << ' ' << w.y()
-        << ' ' << w.z() << '\n';
-  }
-  for (std::size_t b = 0; b < state.base_position.size(); ++b) out << atom++ << " 0 0 0 0 0 0\n";
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void write_text(const std::string& text, const std::string& path) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
   if (!out) throw std::runtime_error("cannot write " + path);
 }
 
-/// One snapshot of the flowing particles in LIGGGHTS `dump custom` form (SI), the columns of
-/// bench/reference/*/flow.in, for bench/vs-liggghts/observe.py. TIMESTEP counts steps since the
-/// tilt (a settled State's own step count includes the settling).
+void write_liggghts_data(const State& state, const std::string& path) {
+  write_text(chuteflow::dem::io::format_lammps_data(chuteflow::dem::io::to_lammps_data(state)),
+             path);
+}
+
+/// A bed from a LIGGGHTS/LAMMPS data file (SI), in the benchmark's scene: what every code of a
+/// regime starts from (run.sh), so that none starts with contact history the others lack.
+State import_liggghts_data(const std::string& path, std::uint64_t seed) {
+  const chuteflow::dem::io::LammpsData data =
+      chuteflow::dem::io::parse_lammps_data(read_text(path));
+  std::int64_t flowing = 0;
+  for (const auto& atom : data.atoms) flowing += atom.type == chuteflow::dem::io::kFlowingType;
+  // The box and the particles come from the file (state_from_lammps_data); the rest is the scene's.
+  return chuteflow::dem::io::state_from_lammps_data(
+      data, chuteflow::dem::liggghts_comparison_scene(20.0, flowing, seed));
+}
+
+/// One snapshot of the flowing particles in LIGGGHTS `dump custom` form (SI), for
+/// bench/vs-liggghts/observe.py. TIMESTEP counts steps since the tilt (a settled State's own
+/// step count includes the settling).
 void append_dump(const State& state, std::int64_t flow_step, std::ofstream& out) {
-  const chuteflow::units::ReferenceScales& ref = state.scene.reference;
-  const double d = ref.diameter_m;
-  const double speed = std::sqrt(ref.gravity_m_s2 * d);
-  const chuteflow::dem::Particles& p = state.particles;
-  double top = 0.0;
-  for (const Eigen::Vector3d& x : p.position) top = std::fmax(top, x.y());
-  out << "ITEM: TIMESTEP\n"
-      << flow_step << "\nITEM: NUMBER OF ATOMS\n"
-      << p.size() << "\nITEM: BOX BOUNDS pp fm pp\n0 " << state.scene.box_x * d << '\n'
-      << -(state.base_radius + 0.5) * d << ' ' << (top + 1.0) * d << "\n0 " << state.scene.box_z * d
-      << "\nITEM: ATOMS id diameter mass x y z vx vy vz omegax omegay omegaz\n";
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    const Eigen::Vector3d x = p.position[k] * d;
-    const Eigen::Vector3d v = p.velocity[k] * speed;
-    const Eigen::Vector3d w = p.angular_velocity[k] / ref.time_s();
-    out << p.id[k] + 1 << ' ' << 2.0 * p.radius[k] * d << ' ' << p.mass[k] * ref.mass_kg() << ' '
-        << x.x() << ' ' << x.y() << ' ' << x.z() << ' ' << v.x() << ' ' << v.y() << ' ' << v.z()
-        << ' ' << w.x() << ' ' << w.y() << ' ' << w.z() << '\n';
-  }
+  chuteflow::dem::io::LammpsData data = chuteflow::dem::io::to_lammps_data(state);
+  std::erase_if(data.atoms, [](const chuteflow::dem::io::DataAtom& atom) {
+    return atom.type != chuteflow::dem::io::kFlowingType;
+  });
+  out << chuteflow::dem::io::format_dump_custom(data, flow_step);
 }
 
 struct SettleArgs {
@@ -167,6 +136,8 @@ void run_settle(const SettleArgs& args) {
 
 struct FlowArgs {
   std::string state_path;
+  std::string data_path;
+  std::uint64_t seed = 1;
   double theta_deg = 26.0;
   std::int64_t steps = 9360;
   int threads = 1;
@@ -176,7 +147,8 @@ struct FlowArgs {
 };
 
 void run_flow(const FlowArgs& args) {
-  State state = read_state(args.state_path);
+  State state = args.data_path.empty() ? read_state(args.state_path)
+                                       : import_liggghts_data(args.data_path, args.seed);
   const std::size_t particles = state.particles.size();
   chuteflow::dem::Simulation simulation(std::move(state), args.threads, {});
   simulation.set_theta(args.theta_deg * std::numbers::pi / 180.0);
@@ -212,6 +184,25 @@ void run_flow(const FlowArgs& args) {
   if (!args.state_out_path.empty()) write_state(simulation.state(), args.state_out_path);
 }
 
+struct ExportArgs {
+  std::string state_path;
+  std::string data_path;
+  std::string dump_path;
+  std::string vtk_path;
+};
+
+void run_export(const ExportArgs& args) {
+  const State state = read_state(args.state_path);
+  const chuteflow::dem::io::LammpsData data = chuteflow::dem::io::to_lammps_data(state);
+  if (!args.data_path.empty()) {
+    write_text(chuteflow::dem::io::format_lammps_data(data), args.data_path);
+  }
+  if (!args.dump_path.empty()) {
+    write_text(chuteflow::dem::io::format_dump_custom(data, state.step), args.dump_path);
+  }
+  if (!args.vtk_path.empty()) write_text(chuteflow::dem::io::format_state_vtk(state), args.vtk_path);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -231,7 +222,12 @@ int main(int argc, char** argv) {
 
   FlowArgs flow_args;
   CLI::App* flow = app.add_subcommand("flow", "tilt the settled bed and time the flow steps");
-  flow->add_option("--state", flow_args.state_path, "serialized settled State")->required();
+  CLI::Option* flow_state =
+      flow->add_option("--state", flow_args.state_path, "serialized settled State");
+  CLI::Option* flow_data = flow->add_option(
+      "--data", flow_args.data_path, "start from a LIGGGHTS/LAMMPS data file (SI) instead");
+  flow_state->excludes(flow_data);
+  flow->add_option("--seed", flow_args.seed, "the scene's seed for --data")->capture_default_str();
   flow->add_option("--theta", flow_args.theta_deg, "inclination, degrees")->capture_default_str();
   flow->add_option("--steps", flow_args.steps)->capture_default_str()->check(CLI::PositiveNumber);
   flow->add_option("--threads", flow_args.threads)
@@ -243,13 +239,25 @@ int main(int argc, char** argv) {
   flow->add_option("--state-out", flow_args.state_out_path,
                    "the final State, serialized (compare two engines' bits with cmp)");
 
+  ExportArgs export_args;
+  CLI::App* exporter =
+      app.add_subcommand("export", "write a serialized State as a data file, dump and VTK");
+  exporter->add_option("--state", export_args.state_path, "serialized State")->required();
+  exporter->add_option("--data", export_args.data_path, "LIGGGHTS/LAMMPS data file to write");
+  exporter->add_option("--dump", export_args.dump_path, "`dump custom` file to write");
+  exporter->add_option("--vtk", export_args.vtk_path, "legacy VTK file to write");
+
   CLI11_PARSE(app, argc, argv);
   try {
+    if (flow->parsed() && flow_args.state_path.empty() && flow_args.data_path.empty()) {
+      throw std::invalid_argument("flow needs --state FILE or --data FILE");
+    }
     if (flow_args.dump_every > 0 && flow_args.dump_path.empty()) {
       throw std::invalid_argument("flow --dump-every > 0 needs --dump FILE");
     }
     if (settle->parsed()) run_settle(settle_args);
     if (flow->parsed()) run_flow(flow_args);
+    if (exporter->parsed()) run_export(export_args);
   } catch (const std::exception& error) {
     std::cerr << "chuteflow_flow_bench: " << error.what() << '\n';
     return 1;

@@ -1,10 +1,14 @@
 #!/usr/bin/env python3
-"""Summarises bench/vs-liggghts/run.sh's results_procs*.tsv (one or several files): per code
-and process count the median particle-steps/s with its range, particle-steps per CPU-second
-(process CPU time, setup included), peak RSS, host steal and load; the last line is
-`speedup_vs_liggghts: X`, chuteflow / LIGGGHTS median particle-steps per CPU-second on one
-thread / one rank (the wall-clock ratio is printed before it)."""
+"""Summarises bench/vs-liggghts/run.sh's results_procs*.tsv (one or several files), regime by
+regime: per code and process count the median particle-steps/s with its range, particle-steps
+per CPU-second (process CPU time, setup included), neighbour-list rebuilds per 1000 steps, peak
+RSS, host steal and load, and where the time goes (the reference codes' own breakdown; chuteflow's
+from run.sh --profile, the file RESULTS_phases.tsv beside the results). The last lines are
+`speedup_vs_liggghts[REGIME]: X`, chuteflow / LIGGGHTS median particle-steps per CPU-second on
+one thread / one rank (the wall-clock ratio is printed before them)."""
 import csv
+import os
+import re
 import statistics
 import sys
 
@@ -14,30 +18,59 @@ def n_steps(row):
     return float(row["loop_s"]) * float(row["particle_steps_per_s"])
 
 
-def main(paths):
-    rows = []
+def span(values, scale=1.0, digits=3):
+    return (f"{statistics.median(values) / scale:.{digits}f} "
+            f"[{min(values) / scale:.{digits}f} - {max(values) / scale:.{digits}f}]")
+
+
+def median_phases(strings):
+    """The median share of each phase over runs ("pairs 94.1 % | other 5.9 %" strings)."""
+    shares = {}
+    for text in strings:
+        for name, value in re.findall(r"([a-z ]+?) ([0-9.]+) %", text):
+            shares.setdefault(name.strip(), []).append(float(value))
+    return " | ".join(f"{name} {statistics.median(v):.1f} %" for name, v in shares.items())
+
+
+def read_rows(paths):
+    rows, phases = [], {}
     for path in paths:
         with open(path) as f:
-            rows += list(csv.DictReader(f, delimiter="\t"))
+            for row in csv.DictReader(f, delimiter="\t"):
+                row.setdefault("regime", "early")  # results of run.sh before it had regimes
+                rows.append(row)
+        profile = path[:-len(".tsv")] + "_phases.tsv" if path.endswith(".tsv") else None
+        if profile and os.path.exists(profile):
+            for line in open(profile):
+                regime, code, text = line.rstrip("\n").split("\t")
+                phases[(regime, code)] = text
+    return rows, phases
+
+
+def summarize_regime(regime, rows, phases):
     groups = {}
     for row in rows:
         groups.setdefault((row["code"], int(row["procs"])), []).append(row)
     medians, cpu_medians = {}, {}
-    print("summary (median [min - max] over repeats):")
+    print(f"regime {regime} (median [min - max] over repeats):")
     for (code, procs), runs in sorted(groups.items()):
         rate = [float(r["particle_steps_per_s"]) for r in runs]
-        rss = [float(r["peak_rss_kb"]) / 1024 for r in runs]
         per_cpu = [n_steps(r) / float(r["cpu_s"]) for r in runs]
+        rss = [float(r["peak_rss_kb"]) / 1024 for r in runs]
         steal = [float(r["steal_pct"]) for r in runs]
         load = [float(r["load1"]) for r in runs]
+        rebuilds = [1000 * float(r["rebuilds"]) / float(r["steps"]) for r in runs
+                    if r.get("rebuilds") not in (None, "", "-")]
         medians[(code, procs)] = statistics.median(rate)
         cpu_medians[(code, procs)] = statistics.median(per_cpu)
-        print(f"  {code:9s} {procs} proc: {statistics.median(rate) / 1e6:6.3f} M particle-steps/s "
-              f"[{min(rate) / 1e6:.3f} - {max(rate) / 1e6:.3f}], n = {len(runs)}; "
-              f"per CPU-second {statistics.median(per_cpu) / 1e6:.3f} M "
-              f"[{min(per_cpu) / 1e6:.3f} - {max(per_cpu) / 1e6:.3f}]; "
-              f"peak RSS {statistics.median(rss):6.1f} MB; steal {statistics.median(steal):.1f} % "
-              f"[{min(steal):.1f} - {max(steal):.1f}]; load {min(load):.2f} - {max(load):.2f}")
+        print(f"  {code:9s} {procs} proc: {span(rate, 1e6)} M particle-steps/s, n = {len(runs)}; "
+              f"per CPU-second {span(per_cpu, 1e6)} M; peak RSS {statistics.median(rss):6.1f} MB; "
+              + (f"rebuilds / 1000 steps {span(rebuilds, 1, 1)}; " if rebuilds else "")
+              + f"steal {span(steal, 1, 1)} %; load {min(load):.2f} - {max(load):.2f}")
+        breakdown = phases.get((regime, code)) if code == "chuteflow" else median_phases(
+            r["phases"] for r in runs if r.get("phases", "-") != "-")
+        if breakdown and procs == 1:
+            print(f"  {code:9s} time: {breakdown}")
     for code in sorted({c for c, _ in groups}):
         if (code, 1) in medians and (code, 2) in medians:
             # On a loaded host the wall-clock ratio measures the CPU share; 2 x the ratio of the
@@ -63,12 +96,19 @@ def main(paths):
     if ("chuteflow", 1) in medians and ("liggghts", 1) in medians:
         # One thread holds at most one core, so its CPU seconds are the time it really ran: the
         # wall time it would take on an idle host, whatever share a loaded host gave it.
-        print("wall-clock ratio (1 thread / 1 rank; limited by the CPU share when load > cores): "
-              f"{medians[('chuteflow', 1)] / medians[('liggghts', 1)]:.2f}")
-        print("speedup_vs_liggghts: "
-              f"{cpu_medians[('chuteflow', 1)] / cpu_medians[('liggghts', 1)]:.2f}")
-    else:
-        print("speedup_vs_liggghts: n/a (these results hold no one-thread runs of both codes)")
+        print("  wall-clock ratio (1 thread / 1 rank; limited by the CPU share when load > "
+              f"cores): {medians[('chuteflow', 1)] / medians[('liggghts', 1)]:.2f}")
+        return f"{cpu_medians[('chuteflow', 1)] / cpu_medians[('liggghts', 1)]:.2f}"
+    return "n/a (no one-thread runs of both codes)"
+
+
+def main(paths):
+    rows, phases = read_rows(paths)
+    regimes = list(dict.fromkeys(r["regime"] for r in rows))
+    speedups = {regime: summarize_regime(regime, [r for r in rows if r["regime"] == regime],
+                                         phases) for regime in regimes}
+    for regime, speedup in speedups.items():
+        print(f"speedup_vs_liggghts[{regime}]: {speedup}")
 
 
 if __name__ == "__main__":
