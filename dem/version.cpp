@@ -2,7 +2,8 @@
 
 namespace chuteflow::dem {
 
-// The suffix counts changes of the engine's trajectories within one project version.
+// The suffix counts changes of the engine's trajectories, or of what a flow records of them,
+// within one project version.
 // dem.2: DampingModel::kLiggghts follows LIGGGHTS 3.8's tangential update and Coulomb rule.
 // dem.3: contact forces summed in another order (Newton's third law into per-particle sums):
 //        the same physics, other rounding.
@@ -14,8 +15,10 @@ namespace chuteflow::dem {
 //        at every skin / 2 of absolute motion: other rebuild steps, other rounding.
 // dem.7: the relative bound only where the fastest grain crosses skin / 2 within 100 steps:
 //        slow flows rebuild as in dem.5.
+// dem.8: the same trajectories; the flow's profile frames carry the offset moments
+//        (dem/measure/profile_frame.h), so its artifacts differ from dem.7's.
 std::string_view engine_version() {
-  return CHUTEFLOW_VERSION "+dem.7";
+  return CHUTEFLOW_VERSION "+dem.8";
 }
 
 }  // namespace chuteflow::dem

@@ -76,10 +76,14 @@ void add_particle(const ParticleFrame& frame, std::size_t i, ProfileFrame& out) 
     const double lower = out.bins.lower_edge(b);
     const double inside = sphere_slab_volume(y, r, lower, lower + out.bins.width);
     const double weight = inside / sphere_volume;
+    const double offset = y - out.bins.centre(b);
     out.volume[b] += inside;
     out.mass[b] += m * weight;
     out.momentum[b] += m * weight * v;
     out.velocity_moment[b] += m * weight * vv;
+    out.offset_mass[b] += m * weight * offset;
+    out.offset_square_mass[b] += m * weight * offset * offset;
+    out.offset_momentum[b] += m * weight * offset * v;
   }
 }
 
@@ -117,6 +121,9 @@ ProfileFrame measure_profile(const ParticleFrame& frame, const BinSpec& bins) {
   out.mass.assign(bins.count, 0.0);
   out.momentum.assign(bins.count, Eigen::Vector3d::Zero());
   out.velocity_moment.assign(bins.count, Eigen::Matrix3d::Zero());
+  out.offset_mass.assign(bins.count, 0.0);
+  out.offset_square_mass.assign(bins.count, 0.0);
+  out.offset_momentum.assign(bins.count, Eigen::Vector3d::Zero());
   out.contact_moment.assign(bins.count, Eigen::Matrix3d::Zero());
   for (std::size_t i = 0; i < frame.position.size(); ++i) add_particle(frame, i, out);
   for (const ContactRecord& contact : frame.contacts) add_contact(frame, contact, out);

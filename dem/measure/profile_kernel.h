@@ -5,6 +5,7 @@
 //   phi_b       = sum_i V_i w_ib / V
 //   rho_b       = sum_i m_i w_ib / V
 //   momentum_b  = sum_i m_i w_ib v_i,     velocity moment_b = sum_i m_i w_ib v_i v_i^T
+//   offset moments_b = sum_i m_i w_ib dy_ib {1, dy_ib, v_i},  dy_ib = y_i - (centre of bin b)
 //   contact_b   = sum_c s_cb l_c f_c^T    (l from partner centre to i's centre, f the force on i)
 // The contact stress sigma^c_ab = contact_b(a, b) / V is compressive positive: a repulsive contact
 // has f parallel to l, so l f^T is positive definite; in a static bed sigma_yy is the weight of

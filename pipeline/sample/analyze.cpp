@@ -38,9 +38,9 @@ struct FrameObservables {
 FrameObservables bulk_observables(std::span<const ProfileFrame> frames, const ProfileSums& sums,
                                   const BulkRegion& bulk) {
   FrameObservables out;
-  std::vector<Eigen::Vector3d> mean_velocity(sums.bins.count, Eigen::Vector3d::Zero());
+  std::vector<LinearVelocity> mean_velocity(sums.bins.count);
   for (std::size_t b = 0; b < sums.bins.count; ++b) {
-    if (sums.mass[b] > 0.0) mean_velocity[b] = sums.momentum[b] / sums.mass[b];
+    mean_velocity[b] = LinearVelocity::fit(BinMoments::of(sums, b));
   }
   const double bins = static_cast<double>(bulk.last_bin - bulk.first_bin + 1);
   for (const ProfileFrame& frame : frames) {

@@ -18,7 +18,10 @@ using dem::measure::ProfileFrame;
 constexpr std::array<std::uint8_t, 4> kMagic{'C', 'F', 'P', 'F'};
 constexpr std::size_t kHeaderSize = 28;
 constexpr std::size_t kChecksummedFrom = 12;
-constexpr std::size_t kDoublesPerBin = 20;
+// Version 1 frames lack the offset moments (read as zeros: the fluctuation is then taken about
+// the bin mean, pipeline/sample/profiles.h).
+constexpr std::size_t kDoublesPerBinV1 = 20;
+constexpr std::size_t kDoublesPerBin = 25;
 
 class ByteWriter {
  public:
@@ -71,10 +74,14 @@ void write_frame(const ProfileFrame& f, ByteWriter& w) {
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 3; ++c) w.f64(f.contact_moment[b](r, c));
     }
+    w.f64(f.offset_mass[b]);
+    w.f64(f.offset_square_mass[b]);
+    for (int a = 0; a < 3; ++a) w.f64(f.offset_momentum[b](a));
   }
 }
 
-ProfileFrame read_frame(ByteReader& r) {
+ProfileFrame read_frame(ByteReader& r, std::uint32_t version) {
+  const std::size_t doubles_per_bin = version == 1 ? kDoublesPerBinV1 : kDoublesPerBin;
   ProfileFrame f;
   f.time = r.f64();
   f.box_x = r.f64();
@@ -86,7 +93,7 @@ ProfileFrame read_frame(ByteReader& r) {
   f.particle_count = static_cast<std::int64_t>(r.u64());
   f.total_volume = r.f64();
   f.total_mass = r.f64();
-  if (count > r.remaining() / (8 * kDoublesPerBin)) {
+  if (count > r.remaining() / (8 * doubles_per_bin)) {
     throw SerializationError("profile frames: bins.count = " + std::to_string(count) +
                              " exceeds the bytes left");
   }
@@ -96,6 +103,9 @@ ProfileFrame read_frame(ByteReader& r) {
   f.momentum.resize(count);
   f.velocity_moment.resize(count);
   f.contact_moment.resize(count);
+  f.offset_mass.assign(count, 0.0);
+  f.offset_square_mass.assign(count, 0.0);
+  f.offset_momentum.assign(count, Eigen::Vector3d::Zero());
   for (std::size_t b = 0; b < count; ++b) {
     f.volume[b] = r.f64();
     f.mass[b] = r.f64();
@@ -110,6 +120,10 @@ ProfileFrame read_frame(ByteReader& r) {
     for (int row = 0; row < 3; ++row) {
       for (int c = 0; c < 3; ++c) f.contact_moment[b](row, c) = r.f64();
     }
+    if (version == 1) continue;
+    f.offset_mass[b] = r.f64();
+    f.offset_square_mass[b] = r.f64();
+    for (int a = 0; a < 3; ++a) f.offset_momentum[b](a) = r.f64();
   }
   return f;
 }
@@ -157,9 +171,10 @@ std::vector<ProfileFrame> decode_profile_frames(std::span<const std::uint8_t> by
   }
   ByteReader header(bytes.subspan(4, kHeaderSize - 4));
   const std::uint32_t version = header.u32();
-  if (version != kProfileCodecVersion) {
+  if (version < 1 || version > kProfileCodecVersion) {
     throw SerializationError("profile frames: format version " + std::to_string(version) +
-                             ", this build reads version " + std::to_string(kProfileCodecVersion));
+                             ", this build reads versions 1 to " +
+                             std::to_string(kProfileCodecVersion));
   }
   const std::uint32_t stored_crc = header.u32();
   if (stored_crc != crc_of(bytes.subspan(kChecksummedFrom))) {
@@ -179,7 +194,7 @@ std::vector<ProfileFrame> decode_profile_frames(std::span<const std::uint8_t> by
   ByteReader reader(raw);
   std::vector<ProfileFrame> frames;
   frames.reserve(frame_count);
-  for (std::uint64_t i = 0; i < frame_count; ++i) frames.push_back(read_frame(reader));
+  for (std::uint64_t i = 0; i < frame_count; ++i) frames.push_back(read_frame(reader, version));
   if (reader.remaining() != 0) {
     throw SerializationError("profile frames: " + std::to_string(reader.remaining()) +
                              " bytes left after the last frame");

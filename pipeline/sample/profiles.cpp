@@ -14,7 +14,8 @@ void ProfileSums::add(const dem::measure::ProfileFrame& frame) {
   const std::size_t n = frame.bins.count;
   const bool sizes_ok = frame.volume.size() == n && frame.mass.size() == n &&
                         frame.momentum.size() == n && frame.velocity_moment.size() == n &&
-                        frame.contact_moment.size() == n;
+                        frame.offset_mass.size() == n && frame.offset_square_mass.size() == n &&
+                        frame.offset_momentum.size() == n && frame.contact_moment.size() == n;
   if (!sizes_ok) {
     throw DataError("profile frame at t = " + std::to_string(frame.time) +
                     ": per-bin arrays do not all hold bins.count = " + std::to_string(n) +
@@ -29,6 +30,9 @@ void ProfileSums::add(const dem::measure::ProfileFrame& frame) {
     mass.assign(n, 0.0);
     momentum.assign(n, Eigen::Vector3d::Zero());
     velocity_moment.assign(n, Eigen::Matrix3d::Zero());
+    offset_mass.assign(n, 0.0);
+    offset_square_mass.assign(n, 0.0);
+    offset_momentum.assign(n, Eigen::Vector3d::Zero());
     contact_moment.assign(n, Eigen::Matrix3d::Zero());
   } else if (!(frame.bins == bins) || frame.box_x != box_x || frame.box_z != box_z ||
              frame.theta_rad != theta_rad) {
@@ -40,6 +44,9 @@ void ProfileSums::add(const dem::measure::ProfileFrame& frame) {
     mass[b] += frame.mass[b];
     momentum[b] += frame.momentum[b];
     velocity_moment[b] += frame.velocity_moment[b];
+    offset_mass[b] += frame.offset_mass[b];
+    offset_square_mass[b] += frame.offset_square_mass[b];
+    offset_momentum[b] += frame.offset_momentum[b];
     contact_moment[b] += frame.contact_moment[b];
   }
   ++frame_count;
@@ -69,7 +76,8 @@ ProfileColumns derive_profiles(const ProfileSums& sums, std::size_t shear_rate_h
       c.vx[b] = u.x();
       c.vy[b] = u.y();
       c.vz[b] = u.z();
-      kinetic = sums.velocity_moment[b] * norm - c.density[b] * u * u.transpose();
+      const BinMoments moments = BinMoments::of(sums, b);
+      kinetic = fluctuation_moment(moments, LinearVelocity::fit(moments)) * norm;
       c.granular_temperature[b] = kinetic.trace() / (3.0 * c.density[b]);
     }
     const Eigen::Matrix3d sigma = kinetic + contact;
@@ -110,13 +118,45 @@ Eigen::Vector3d mean_velocity_in(const ProfileSums& sums, double y_lo, double y_
   return momentum / mass;
 }
 
+BinMoments BinMoments::of(const dem::measure::ProfileFrame& frame, std::size_t bin) {
+  return {frame.mass[bin],     frame.offset_mass[bin],     frame.offset_square_mass[bin],
+          frame.momentum[bin], frame.offset_momentum[bin], frame.velocity_moment[bin]};
+}
+
+BinMoments BinMoments::of(const ProfileSums& sums, std::size_t bin) {
+  return {sums.mass[bin],     sums.offset_mass[bin],     sums.offset_square_mass[bin],
+          sums.momentum[bin], sums.offset_momentum[bin], sums.velocity_moment[bin]};
+}
+
+LinearVelocity LinearVelocity::fit(const BinMoments& m) {
+  LinearVelocity mean;
+  if (!(m.mass > 0.0)) return mean;
+  const double determinant = m.mass * m.offset_square_mass - m.offset_mass * m.offset_mass;
+  // Relative to its terms, the determinant is ~0.1 for a filled bin; 1e-9 means all the mass
+  // sits at one offset (or the frames carry no offset moments), where no gradient is defined.
+  if (!(determinant > 1e-9 * m.mass * m.offset_square_mass)) {
+    mean.at_centre = m.momentum / m.mass;
+    return mean;
+  }
+  mean.at_centre = (m.offset_square_mass * m.momentum - m.offset_mass * m.offset_momentum) /
+                   determinant;
+  mean.gradient = (m.mass * m.offset_momentum - m.offset_mass * m.momentum) / determinant;
+  return mean;
+}
+
+Eigen::Matrix3d fluctuation_moment(const BinMoments& m, const LinearVelocity& mean) {
+  const Eigen::Vector3d& c = mean.at_centre;
+  const Eigen::Vector3d& g = mean.gradient;
+  const Eigen::Matrix3d cross = c * m.momentum.transpose() + g * m.offset_momentum.transpose();
+  return m.velocity_moment - cross - cross.transpose() + m.mass * c * c.transpose() +
+         m.offset_mass * (c * g.transpose() + g * c.transpose()) +
+         m.offset_square_mass * g * g.transpose();
+}
+
 Eigen::Matrix3d frame_stress(const dem::measure::ProfileFrame& frame, std::size_t bin,
-                             const Eigen::Vector3d& mean_velocity) {
-  const Eigen::Vector3d& p = frame.momentum[bin];
-  const Eigen::Matrix3d kinetic = frame.velocity_moment[bin] - p * mean_velocity.transpose() -
-                                  mean_velocity * p.transpose() +
-                                  frame.mass[bin] * mean_velocity * mean_velocity.transpose();
-  return (kinetic + frame.contact_moment[bin]) / frame.bin_volume();
+                             const LinearVelocity& mean) {
+  return (fluctuation_moment(BinMoments::of(frame, bin), mean) + frame.contact_moment[bin]) /
+         frame.bin_volume();
 }
 
 }  // namespace chuteflow::pipeline::sample

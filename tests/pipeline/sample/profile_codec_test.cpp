@@ -55,6 +55,9 @@ void expect_identical(const ProfileFrame& a, const ProfileFrame& b) {
     EXPECT_EQ(a.momentum[k], b.momentum[k]);
     EXPECT_EQ(a.velocity_moment[k], b.velocity_moment[k]);
     EXPECT_EQ(a.contact_moment[k], b.contact_moment[k]);
+    EXPECT_EQ(a.offset_mass[k], b.offset_mass[k]);
+    EXPECT_EQ(a.offset_square_mass[k], b.offset_square_mass[k]);
+    EXPECT_EQ(a.offset_momentum[k], b.offset_momentum[k]);
   }
 }
 
@@ -69,9 +72,9 @@ TEST(ProfileCodec, RoundTripIsBitExact) {
 
 TEST(ProfileCodec, EmptyBinsCompress) {
   // Material fills the lowest 8 of 80 bins; the zeros above shrink to little. Raw size is
-  // 80 bins x 20 doubles x 8 bytes per frame; expect well under half of it.
+  // 80 bins x 25 doubles x 8 bytes per frame; expect well under half of it.
   const std::vector<ProfileFrame> frames = random_frames(4, 80);
-  const std::size_t raw = 4 * 80 * 20 * 8;
+  const std::size_t raw = 4 * 80 * 25 * 8;
   EXPECT_LT(encode_profile_frames(frames).size(), raw / 2);
 }
 
@@ -87,7 +90,7 @@ TEST(ProfileCodec, RejectsDamagedBuffers) {
   EXPECT_THROW(decode_profile_frames(truncated), dem::SerializationError);
   EXPECT_THROW(decode_profile_frames(std::span(bytes).first(10)), dem::SerializationError);
   std::vector<std::uint8_t> newer = bytes;
-  newer[4] = 2;
+  newer[4] = static_cast<std::uint8_t>(kProfileCodecVersion + 1);
   EXPECT_THROW(decode_profile_frames(newer), dem::SerializationError);
   std::vector<std::uint8_t> other = bytes;
   other[0] = 'X';
