@@ -59,16 +59,22 @@ bool is_query_view(std::string_view name) {
 
 /// Lets a query read the catalog's views and nothing else: no write, no pragma, no attach, and no
 /// table read except the columns of a view or the reads a view's own definition makes.
-int authorize(void* /*context*/, int action, const char* table, const char* /*column*/,
+/// A read of no column (column ""), which reveals at most a row count, is let through for the
+/// catalog's own tables: SQLite asks it outside the view's context when it flattens a view whose
+/// join was narrowed by the --where (`time_series WHERE flow_run_id = 2`).
+int authorize(void* /*context*/, int action, const char* table, const char* column,
               const char* /*database*/, const char* inside_view) {
   switch (action) {
     case SQLITE_SELECT:
     case SQLITE_FUNCTION:
     case SQLITE_RECURSIVE:
       return SQLITE_OK;
-    case SQLITE_READ:
-      return inside_view != nullptr || (table != nullptr && is_query_view(table)) ? SQLITE_OK
-                                                                                  : SQLITE_DENY;
+    case SQLITE_READ: {
+      if (inside_view != nullptr || (table != nullptr && is_query_view(table))) return SQLITE_OK;
+      const bool no_column = column != nullptr && *column == '\0';
+      const bool internal = table != nullptr && std::string_view(table).starts_with("sqlite_");
+      return no_column && table != nullptr && !internal ? SQLITE_OK : SQLITE_DENY;
+    }
     default:
       return SQLITE_DENY;
   }
@@ -237,7 +243,8 @@ const std::vector<std::string>& query_views() {
                                                   "spectra",     "spectrum_points",
                                                   "predictions", "prediction_errors",
                                                   "artifacts",   "checkpoints",
-                                                  "scalars",     "scenes"};
+                                                  "scalars",     "scenes",
+                                                  "lineage"};
   return kViews;
 }
 

@@ -370,7 +370,99 @@ SELECT b.execution_id AS run_id, e.scene_hash,
 FROM bulk_result b JOIN execution e ON e.id = b.execution_id;
 )sql";
 
-constexpr std::array<const char*, kVersion> kMigrations = {kVersion1, kVersion2, kVersion3};
+// Version 4: the ids a user joins on. `lineage` gives every execution its flow and settle (the
+// executions whose key hashes are among its inputs), the scene and the inclination as the
+// workflow wrote it; `bulk`, `time_series`, `profiles` and `spectra` carry them, so that a bulk
+// row leads to its flow's time series without a json_extract join and `theta_deg = 30` matches
+// the run at 30 degrees (the sample used to store 29.999999999999996, back from radians).
+// `prediction_errors` compares each answered prediction with every steady DEM run at its angle.
+constexpr const char* kVersion4 = R"sql(
+CREATE VIEW run_inputs AS
+SELECT e.id AS run_id, u.stage AS input_stage, min(u.id) AS input_run_id
+FROM execution e, json_each(e.input_hashes_json) j
+JOIN execution u ON u.key_hash = j.value
+WHERE u.status IN ('done', 'unstable', 'accelerating', 'arrested')
+GROUP BY e.id, u.stage;
+
+CREATE VIEW lineage AS
+SELECT e.id AS run_id, e.stage, f.id AS flow_run_id, s.id AS settle_run_id,
+       coalesce(e.scene_hash, f.scene_hash, s.scene_hash) AS scene_hash,
+       json_extract(f.config_json, '$.theta_deg') AS theta_deg
+FROM execution e
+LEFT JOIN execution f ON f.id = CASE e.stage WHEN 'flow' THEN e.id
+  ELSE (SELECT input_run_id FROM run_inputs i WHERE i.run_id = e.id AND i.input_stage = 'flow')
+  END
+LEFT JOIN execution s ON s.id = CASE e.stage WHEN 'settle' THEN e.id
+  ELSE (SELECT input_run_id FROM run_inputs i
+        WHERE i.run_id = coalesce(f.id, e.id) AND i.input_stage = 'settle') END;
+
+DROP VIEW bulk;
+CREATE VIEW bulk AS
+SELECT b.execution_id AS run_id, l.flow_run_id, l.settle_run_id, l.scene_hash,
+       coalesce(b.verdict, CASE e.status WHEN 'done' THEN 'steady' ELSE e.status END) AS status,
+       coalesce(l.theta_deg, b.theta_deg) AS theta_deg, b.theta_deg_err,
+       b.layer_height, b.layer_height_err, b.e_n, b.e_n_err,
+       b.inertial_number AS I, b.inertial_number_err AS I_err, b.phi, b.phi_err, b.mu, b.mu_err,
+       b.n1_over_p, b.n1_over_p_err, b.n2_over_p, b.n2_over_p_err,
+       b.box_x, b.box_z, b.particle_count
+FROM bulk_result b JOIN execution e ON e.id = b.execution_id
+LEFT JOIN lineage l ON l.run_id = b.execution_id
+ORDER BY b.execution_id;
+
+DROP VIEW time_series;
+CREATE VIEW time_series AS
+SELECT s.execution_id AS run_id, l.stage, l.flow_run_id, l.theta_deg, s.name AS series, v.i,
+       tv.value AS t, c.name AS quantity, v.value
+FROM series s
+JOIN series_column c ON c.series_id = s.id
+JOIN series_value v ON v.column_id = c.id
+LEFT JOIN series_column tc ON tc.series_id = s.id AND tc.name = 't'
+LEFT JOIN series_value tv ON tv.column_id = tc.id AND tv.i = v.i
+LEFT JOIN lineage l ON l.run_id = s.execution_id
+ORDER BY s.id, c.id, v.i;
+
+DROP VIEW profiles;
+CREATE VIEW profiles AS
+SELECT p.execution_id AS run_id, p.prediction_id, l.flow_run_id,
+       coalesce(l.theta_deg, q.theta_deg) AS theta_deg, p.name AS profile, f.name AS field, b.bin,
+       b.y, v.value, v.err
+FROM profile p
+JOIN profile_field f ON f.profile_id = p.id
+JOIN profile_value v ON v.field_id = f.id
+JOIN profile_bin b ON b.profile_id = p.id AND b.bin = v.bin
+LEFT JOIN lineage l ON l.run_id = p.execution_id
+LEFT JOIN prediction q ON q.id = p.prediction_id
+ORDER BY p.id, f.id, b.bin;
+
+DROP VIEW spectra;
+CREATE VIEW spectra AS
+SELECT s.execution_id AS run_id, l.flow_run_id, l.theta_deg, s.signal, s.dominant_frequency,
+       s.resolution, s.verdict,
+       (SELECT count(*) FROM spectrum_point q WHERE q.spectrum_id = s.id) AS points
+FROM spectrum s LEFT JOIN lineage l ON l.run_id = s.execution_id
+ORDER BY s.id;
+
+DROP VIEW prediction_errors;
+CREATE VIEW prediction_errors AS
+SELECT p.id AS prediction_id, p.execution_id AS run_id, p.theta_deg, p.compared_run, e.field,
+       e.metric, e.value, NULL AS predicted, NULL AS measured
+FROM prediction_error e JOIN prediction p ON p.id = e.prediction_id
+UNION ALL
+SELECT prediction_id, run_id, theta_deg, compared_run, field, 'relative_bulk',
+       (predicted - measured) / measured, predicted, measured
+FROM (SELECT p.id AS prediction_id, p.execution_id AS run_id, p.theta_deg,
+             b.run_id AS compared_run, k.field,
+             CASE k.field WHEN 'I' THEN p.inertial_number WHEN 'phi' THEN p.phi ELSE p.mu END
+               AS predicted,
+             CASE k.field WHEN 'I' THEN b.I WHEN 'phi' THEN b.phi ELSE b.mu END AS measured
+      FROM prediction p
+      JOIN bulk b ON b.status = 'steady' AND abs(b.theta_deg - p.theta_deg) < 1e-9
+      CROSS JOIN (SELECT 'I' AS field UNION ALL SELECT 'phi' UNION ALL SELECT 'mu') k)
+WHERE predicted IS NOT NULL AND measured IS NOT NULL AND measured != 0;
+)sql";
+
+constexpr std::array<const char*, kVersion> kMigrations = {kVersion1, kVersion2, kVersion3,
+                                                              kVersion4};
 
 constexpr char kSqliteMagic[] = "SQLite format 3";  // followed by a NUL byte: 16 bytes
 

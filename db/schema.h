@@ -16,7 +16,10 @@ namespace chuteflow::db::schema {
 ///      across hosts and against pid reuse), the checkpoint table and view
 ///   3  bulk_result gains verdict: every sampled run has a bulk row (NULL rheology unless
 ///      steady), and the `bulk` view's status is that verdict
-inline constexpr int kVersion = 3;
+///   4  the `lineage` view (each execution's flow, settle, scene and inclination); `bulk`,
+///      `time_series`, `profiles` and `spectra` carry those ids, `bulk.theta_deg` is the
+///      workflow's value, `prediction_errors` compares predictions with steady DEM runs
+inline constexpr int kVersion = 4;
 
 /// PRAGMA application_id of every catalog ("CFLW").
 inline constexpr std::int32_t kApplicationId = 0x43464C57;

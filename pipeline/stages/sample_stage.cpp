@@ -11,7 +11,6 @@
 
 #include <cmath>
 #include <cstring>
-#include <numbers>
 #include <sstream>
 
 namespace chuteflow::pipeline {
@@ -153,13 +152,15 @@ db::StageOutputs sample_stage(const StageWork& work) {
   const dem::SceneConfig scene =
       dem::SceneConfig::from_json(settled.existing->execution.key.config);
 
+  // The angle as the workflow wrote it (26, not 26.000000000000004 back from radians), so that
+  // `theta_deg = 26` finds the row.
+  const double theta_deg = flow.execution.key.config.value("theta_deg", std::nan(""));
   db::StageOutputs outputs;
   if (flow.execution.status == db::Status::kUnstable) {
     // Nothing to analyse: the angle is listed in the bulk view as unstable, without rheology.
-    const double theta = flow.execution.key.config.value("theta_deg", std::nan(""));
     outputs.status = db::Status::kUnstable;
     outputs.message = "flow unstable: " + flow.execution.message;
-    outputs.bulk = scene_row(theta, config.settled_height, scene, "unstable");
+    outputs.bulk = scene_row(theta_deg, config.settled_height, scene, "unstable");
     return outputs;
   }
 
@@ -182,7 +183,6 @@ db::StageOutputs sample_stage(const StageWork& work) {
   outputs.scalars.push_back(
       {"steady_kinetic_energy", measured(result.steady.steady_kinetic_energy)});
   outputs.scalars.push_back({"relative_growth_rate", measured(result.steady.relative_growth_rate)});
-  const double theta_deg = result.theta_rad * 180.0 / std::numbers::pi;
   const std::string verdict =
       result.steady.verdict == sample::FlowVerdict::steady && !result.rheology_valid
           ? "no bulk region"

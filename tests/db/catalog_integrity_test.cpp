@@ -199,7 +199,7 @@ TEST(CatalogIntegrity, AVersionTwoCatalogIsMigratedToBulkRowsWithAVerdict) {
         "0.01, 0.01, 0.18, 0.01, 10, 10, 2000)");
   }
   Catalog catalog = Catalog::open(file);
-  EXPECT_EQ(catalog.schema_version(), 3);
+  EXPECT_EQ(catalog.schema_version(), schema::kVersion);
   ASSERT_TRUE(fs::exists(schema::backup_path(file, 2)));
   const auto old_row = catalog.bulk(ExecutionId{1});
   ASSERT_TRUE(old_row.has_value());

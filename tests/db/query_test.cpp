@@ -51,6 +51,8 @@ TEST_F(Query, BulkAsCsvHasTheDocumentedColumnsAndFilters) {
   std::getline(lines, row);
   EXPECT_FALSE(std::getline(lines, extra)) << csv;
   for (const char* column : {"run_id",
+                             "flow_run_id",
+                             "settle_run_id",
                              "scene_hash",
                              "status",
                              "theta_deg",
@@ -79,7 +81,7 @@ TEST_F(Query, BulkAsCsvHasTheDocumentedColumnsAndFilters) {
     EXPECT_NE(padded.find(needle), std::string::npos) << column;
   }
   EXPECT_EQ(row,
-            "2,,steady,26.0,0.0,21.3,0.04,0.5,0.0,0.41,0.012,0.571,0.003,0.4877,0.002,0.02,"
+            "2,,,,steady,26.0,0.0,21.3,0.04,0.5,0.0,0.41,0.012,0.571,0.003,0.4877,0.002,0.02,"
             "0.01,0.11,0.008,20.0,20.0,8000");
 }
 
