@@ -12,6 +12,7 @@ add_library(chuteflow_fit STATIC
   fit.cpp
   fit_profiles.cpp
   fit_json.cpp
+  out_of_sample.cpp
 )
 add_library(chuteflow::fit ALIAS chuteflow_fit)
 target_link_libraries(chuteflow_fit

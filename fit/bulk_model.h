@@ -165,6 +165,8 @@ T profile_value(const BulkState<T>& s, ProfileField field, double y) {
       return s.f1 * pressure_at(s, y);
     case ProfileField::kN2:
       return s.f2 * pressure_at(s, y);
+    case ProfileField::kInertial:
+      return s.inertial;
   }
   return T(0.0);
 }

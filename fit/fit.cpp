@@ -215,7 +215,7 @@ FitResult fit_points(std::span<const RheologyPoint> points, const FitOptions& op
   ceres::Solver::Summary summary;
   ceres::Solve(detail::solver_options(options), &problem, &summary);
   FitResult result = detail::assemble(problem, blocks, groups, summary, options, latent_parameters);
-  result.method = "pointwise";
+  result.method = "points";
   result.points = used_points;
   result.runs.assign(runs.begin(), runs.end());
   result.calibrated = range;
@@ -230,6 +230,32 @@ FitResult fit_points(std::span<const RheologyPoint> points, const FitOptions& op
   }
   return result;
 }
+std::string_view method_name(FitMethod method) {
+  return method == FitMethod::kPoints ? "points" : "profiles";
+}
+
+FitMethod method_from_name(const std::string& name, const std::string& field) {
+  if (name == "points") return FitMethod::kPoints;
+  if (name == "profiles") return FitMethod::kProfiles;
+  throw FitInputError(field + " = '" + name + "': must be one of {points, profiles}");
+}
+
+FitResult fit_runs(std::span<const RunData> runs, FitMethod method, const FitOptions& options) {
+  std::vector<RheologyPoint> points;
+  for (const auto& run : runs) points.push_back(run.bulk);
+  FitResult start = fit_points(points, options);
+  if (method == FitMethod::kPoints) return start;
+  FitOptions profile_options = options;
+  for (const auto& law : start.laws) {
+    for (const auto& p : law.parameters) {
+      if (p.identifiable) profile_options.initial.try_emplace(law.law + "." + p.name, *p.value);
+    }
+  }
+  std::vector<RunProfile> profiles;
+  for (const auto& run : runs) profiles.push_back(run.profile);
+  return fit_profiles(profiles, profile_options);
+}
+
 nlohmann::json compare_fits(const FitResult& a, const FitResult& b) {
   nlohmann::json rows = nlohmann::json::array();
   const auto cell = [](const ParameterEstimate* e) {

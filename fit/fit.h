@@ -119,7 +119,7 @@ struct ResidualGroup {
 };
 
 struct FitResult {
-  std::string method;  // "pointwise" or "profile"
+  std::string method;  // "points" or "profiles" (method_name of FitMethod)
   std::vector<FittedLaw> laws;
   /// Labels "law.parameter" of the rows and columns of `covariance` and `correlation`.
   std::vector<std::string> correlation_labels;
@@ -158,11 +158,28 @@ struct FitResult {
   bool misspecified() const { return covariance_scale != 1.0; }
 };
 
+/// One steady run as both methods take it: its bulk averages and its profiles.
+struct RunData {
+  RheologyPoint bulk;
+  RunProfile profile;
+};
+
+/// kPoints fits the runs' bulk points; kProfiles is the global fit of their profiles.
+enum class FitMethod { kPoints, kProfiles };
+/// "points", "profiles".
+std::string_view method_name(FitMethod method);
+/// Throws FitInputError naming `field` unless `name` is "points" or "profiles".
+FitMethod method_from_name(const std::string& name, const std::string& field);
+
 /// Throws FitInputError on invalid options or points, or when no residual remains.
 FitResult fit_points(std::span<const RheologyPoint> points, const FitOptions& options);
 
 /// Needs friction and dilatancy laws; throws FitInputError on invalid options or profiles.
 FitResult fit_profiles(std::span<const RunProfile> runs, const FitOptions& options);
+
+/// The fit of the runs by `method`. kProfiles starts from the points fit: its identifiable
+/// values are the start values of the parameters the options do not start themselves.
+FitResult fit_runs(std::span<const RunData> runs, FitMethod method, const FitOptions& options);
 
 /// The laws of a fit, for predict. Throws UnidentifiableError naming the first unidentifiable
 /// parameter, FitInputError when the fit lacks a friction or dilatancy law.

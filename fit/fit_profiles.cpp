@@ -134,7 +134,7 @@ FitResult fit_profiles(std::span<const RunProfile> runs, const FitOptions& optio
   ceres::Solver::Summary summary;
   ceres::Solve(detail::solver_options(options), &problem, &summary);
   FitResult result = detail::assemble(problem, blocks, groups, summary, options, 0);
-  result.method = "profile";
+  result.method = "profiles";
   result.points = samples;
   result.runs.assign(run_ids.begin(), run_ids.end());
 

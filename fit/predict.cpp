@@ -208,7 +208,6 @@ ProfilePrediction predict_profiles(const BulkPrediction& prediction, std::span<c
   ProfilePrediction out;
   out.y.assign(y.begin(), y.end());
   for (const double yi : y) {
-    out.inertial.push_back(s.inertial);
     for (const auto field : kProfileFields) out.field(field).push_back(profile_value(s, field, yi));
   }
   return out;
@@ -272,7 +271,7 @@ nlohmann::json prediction_to_json(const BulkPrediction& prediction,
       {"calibration",
        {{"inside", prediction.calibration.inside}, {"message", prediction.calibration.message}}}};
   if (profiles) {
-    nlohmann::json p = {{"y", profiles->y}, {"I", profiles->inertial}};
+    nlohmann::json p = {{"y", profiles->y}};
     for (const auto field : kProfileFields) {
       p[std::string(profile_field_name(field))] = profiles->field(field);
     }

@@ -102,7 +102,6 @@ std::vector<double> mk_cubic_coefficients(const Rheology& rheology, double theta
 
 struct ProfilePrediction {
   std::vector<double> y;
-  std::vector<double> inertial;
   /// One series per ProfileField, indexed by the field (shear stress is |tau_yx|).
   std::array<std::vector<double>, std::size(kProfileFields)> values;
 

@@ -21,6 +21,8 @@ std::string_view profile_field_name(ProfileField field) {
       return "n1";
     case ProfileField::kN2:
       return "n2";
+    case ProfileField::kInertial:
+      return "I";
   }
   return "unknown";
 }
@@ -39,6 +41,8 @@ const ProfileSeries& RunProfile::series(ProfileField field) const {
       return n1;
     case ProfileField::kN2:
       return n2;
+    case ProfileField::kInertial:
+      return inertial;
   }
   return velocity;
 }

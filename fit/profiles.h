@@ -15,14 +15,13 @@ struct ProfileSeries {
   std::vector<double> error;
 };
 
-/// The fields a prediction and a DEM run share.
-enum class ProfileField { kVelocity, kSolidsFraction, kPressure, kShearStress, kN1, kN2 };
+/// The fields a prediction and a DEM run share; the bulk model's I(y) is the constant bulk I.
+enum class ProfileField { kVelocity, kSolidsFraction, kPressure, kShearStress, kN1, kN2, kInertial };
 inline constexpr ProfileField kProfileFields[] = {
-    ProfileField::kVelocity, ProfileField::kSolidsFraction,
-    ProfileField::kPressure, ProfileField::kShearStress,
-    ProfileField::kN1,       ProfileField::kN2};
+    ProfileField::kVelocity, ProfileField::kSolidsFraction, ProfileField::kPressure,
+    ProfileField::kShearStress, ProfileField::kN1, ProfileField::kN2, ProfileField::kInertial};
 
-/// "vx", "phi", "pressure", "shear_stress", "n1", "n2".
+/// "vx", "phi", "pressure", "shear_stress", "n1", "n2", "I".
 std::string_view profile_field_name(ProfileField field);
 
 struct RunProfile {
@@ -40,6 +39,7 @@ struct RunProfile {
   ProfileSeries shear_stress;  // the magnitude |tau_yx|
   ProfileSeries n1;
   ProfileSeries n2;
+  ProfileSeries inertial;  // the inertial number I(y)
 
   const ProfileSeries& series(ProfileField field) const;
   ProfileSeries& series(ProfileField field);

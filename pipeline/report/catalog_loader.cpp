@@ -443,7 +443,7 @@ std::optional<Profile> predicted_profile(const LawSource& source, const Profile&
                  predicted.y,
                  predicted.field(fit::ProfileField::kVelocity),
                  predicted.field(fit::ProfileField::kSolidsFraction),
-                 predicted.inertial,
+                 predicted.field(fit::ProfileField::kInertial),
                  predicted.field(fit::ProfileField::kPressure),
                  shear,
                  predicted.field(fit::ProfileField::kN1),

@@ -6,3 +6,5 @@ chuteflow_add_test(fit_fit_test SOURCES fit_test.cpp synthetic.cpp LIBS chuteflo
 # the confidence band it draws.
 chuteflow_add_test(fit_covariance_test SOURCES covariance_test.cpp synthetic.cpp
                    LIBS chuteflow::fit chuteflow::report)
+chuteflow_add_test(fit_out_of_sample_test SOURCES out_of_sample_test.cpp synthetic.cpp
+                   LIBS chuteflow::fit)

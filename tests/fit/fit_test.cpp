@@ -270,7 +270,7 @@ TEST(FitResultJson, RoundTrip) {
   const FitResult back = first.get<FitResult>();
   const nlohmann::json second = back;
   EXPECT_EQ(first, second);
-  EXPECT_EQ(back.method, "pointwise");
+  EXPECT_EQ(back.method, "points");
   EXPECT_EQ(back.laws.size(), 4u);
   EXPECT_EQ(back.ceres_report, fit.ceres_report);
   EXPECT_DOUBLE_EQ(*back.parameter("mk.c1")->value, *fit.parameter("mk.c1")->value);
@@ -319,7 +319,7 @@ TEST(FitProfiles, RecoversParametersFromSyntheticProfiles) {
   options.predict.scan_intervals = 400;
   const auto fit = fit_profiles(runs, options);
   ASSERT_TRUE(fit.solution_usable) << fit.ceres_report;
-  EXPECT_EQ(fit.method, "profile");
+  EXPECT_EQ(fit.method, "profiles");
   const auto truth = truth_of(patro2024());
   const auto p = pulls(fit, patro2024());
   for (std::size_t i = 0; i < truth.size(); ++i) {
@@ -350,7 +350,7 @@ TEST(FitProfiles, RecoversParametersFromSyntheticProfiles) {
   for (const auto& row : side_by_side["parameters"]) {
     ASSERT_TRUE(row.contains("difference_in_sigma")) << row.dump();
     EXPECT_LT(std::abs(row["difference_in_sigma"].get<double>()), 4.0) << row.dump();
-    EXPECT_TRUE(row["profile"].is_object() && row["pointwise"].is_object());
+    EXPECT_TRUE(row["profiles"].is_object() && row["points"].is_object());
   }
 }
 

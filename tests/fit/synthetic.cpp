@@ -58,6 +58,9 @@ RunProfile synthetic_profile(const Rheology& truth, double theta_deg, double h_m
         case ProfileField::kSolidsFraction:
           error = noise.phi;
           break;
+        case ProfileField::kInertial:
+          error = noise.inertial_relative * std::abs(v) + noise.inertial_absolute;
+          break;
         default:
           error = noise.stress_relative * std::abs(v) + noise.stress_absolute;
           break;
@@ -66,6 +69,29 @@ RunProfile synthetic_profile(const Rheology& truth, double theta_deg, double h_m
       series.error.push_back(error);
     }
   }
+  return run;
+}
+
+RunData synthetic_run(const Rheology& truth, double theta_deg, double h_min, double v_slip,
+                      const ProfileNoise& noise, const PointNoise& bulk, std::mt19937& random) {
+  RunData run;
+  run.profile = synthetic_profile(truth, theta_deg, h_min, v_slip, noise, random);
+  const auto state = *predict_bulk(truth, Scene{theta_deg, h_min, v_slip}).state;
+  std::normal_distribution<double> gauss(0.0, bulk.understated);
+  RheologyPoint& p = run.bulk;
+  p.inertial_err = bulk.i_relative * state.inertial + bulk.i_absolute;
+  p.inertial = state.inertial + p.inertial_err * gauss(random);
+  p.mu_err = bulk.mu;
+  p.mu = state.mu + bulk.mu * gauss(random);
+  p.phi_err = bulk.phi;
+  p.phi = state.phi + bulk.phi * gauss(random);
+  p.n1_err = bulk.n1;
+  p.n1_over_p = state.f1 + bulk.n1 * gauss(random);
+  p.n2_err = bulk.n2;
+  p.n2_over_p = state.f2 + bulk.n2 * gauss(random);
+  p.run_id = run.profile.run_id;
+  p.theta_deg = theta_deg;
+  p.layer_height = h_min;
   return run;
 }
 

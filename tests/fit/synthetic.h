@@ -35,11 +35,18 @@ struct ProfileNoise {
   double phi = 0.005;
   double stress_relative = 0.02;
   double stress_absolute = 0.2;
+  double inertial_relative = 0.03;
+  double inertial_absolute = 0.005;
 };
 
 /// The profiles predict gives at theta (y = 0, 1, ..., up to the surface), plus noise; the bulk
 /// window leaves out 4d at the base and 4d below the surface.
 RunProfile synthetic_profile(const Rheology& truth, double theta_deg, double h_min, double v_slip,
                              const ProfileNoise& noise, std::mt19937& random);
+
+/// A run as the fit stage gives it: synthetic_profile's profiles and, as its bulk point, the
+/// predicted bulk state with `bulk` noise (the run id and theta of the profile).
+RunData synthetic_run(const Rheology& truth, double theta_deg, double h_min, double v_slip,
+                      const ProfileNoise& noise, const PointNoise& bulk, std::mt19937& random);
 
 }  // namespace chuteflow::fit::testing
