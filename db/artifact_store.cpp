@@ -7,7 +7,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <cstring>
 #include <fstream>
 #include <utility>
 
@@ -19,7 +18,7 @@ namespace fs = std::filesystem;
 constexpr std::string_view kTemporaryDirectory = "tmp";
 
 [[noreturn]] void fail_io(const std::string& what, const fs::path& file) {
-  throw StorageError(what + " '" + file.string() + "': " + std::strerror(errno));
+  throw_system_error(what + " '" + file.string() + "'", errno);
 }
 
 /// Closes a file descriptor on every path out.
@@ -51,7 +50,7 @@ void ensure_directory(const fs::path& directory) {
   std::error_code error;
   if (fs::create_directory(directory, error)) fsync_directory(directory.parent_path());
   if (!fs::is_directory(directory)) {
-    throw StorageError("cannot create directory '" + directory.string() + "': " + error.message());
+    throw_system_error("cannot create directory '" + directory.string() + "'", error.value());
   }
 }
 

@@ -10,7 +10,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <cstring>
 #include <set>
 
 namespace chuteflow::db {
@@ -42,9 +41,46 @@ void enable_wal(sqlite::Connection& connection) {
   }
 }
 
+fs::path folder_of(const fs::path& file) {
+  return file.parent_path().empty() ? fs::path(".") : file.parent_path();
+}
+
+/// Throws ReadOnlyCatalogError unless files can be made in the catalog's folder (the catalog's
+/// -wal and -shm, its store, a new catalog).
+void require_writable_folder(const fs::path& file, const std::string& operation) {
+  if (::access(folder_of(file).c_str(), W_OK) != 0) {
+    const int error_number = errno;
+    throw_system_error(operation + " '" + file.string() + "': its folder '" +
+                           folder_of(file).string() +
+                           "' cannot be written; `chuteflow query` and `chuteflow status` can "
+                           "still read a catalog there",
+                       error_number);
+  }
+}
+
+/// Throws ReadOnlyCatalogError unless an existing catalog can be written.
+void require_writable_catalog(const fs::path& file) {
+  require_writable_folder(file, "cannot write to catalog");
+  if (::access(file.c_str(), W_OK) != 0) {
+    const int error_number = errno;
+    throw_system_error("cannot write to catalog '" + file.string() +
+                           "'; `chuteflow query` and `chuteflow status` can still read it",
+                       error_number);
+  }
+}
+
+/// SQLite's quick_check (every page and b-tree, not index contents); throws DamagedCatalogError.
+void verify_integrity(sqlite::Connection& connection) {
+  Statement check(connection, "PRAGMA quick_check");
+  if (!check.step() || check.text(0) != "ok") {
+    throw DamagedCatalogError(connection.file(), check.text(0));
+  }
+}
+
 /// Builds a new catalog under a temporary name and links it into place, so that no other
 /// process ever sees a half-initialised file at `path`.
 void create_catalog(const fs::path& path, const OpenOptions& options) {
+  require_writable_folder(path, "cannot create catalog");
   const fs::path temporary(path.string() + ".creating." + std::to_string(::getpid()));
   std::error_code ignored;
   fs::remove(temporary, ignored);
@@ -59,8 +95,7 @@ void create_catalog(const fs::path& path, const OpenOptions& options) {
   const int link_errno = errno;
   fs::remove(temporary, ignored);
   if (linked != 0 && link_errno != EEXIST) {
-    throw StorageError("cannot create catalog '" + path.string() +
-                       "': " + std::strerror(link_errno));
+    throw_system_error("cannot create catalog '" + path.string() + "'", link_errno);
   }
   const fs::path directory = path.parent_path().empty() ? fs::path(".") : path.parent_path();
   const int fd = ::open(directory.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
@@ -118,11 +153,14 @@ Catalog Catalog::open(const fs::path& given_path, const OpenOptions& options) {
     throw NotACatalogError(path, "it is not a regular file");
   }
   schema::check_file_header(path);
+  if (!options.read_only) require_writable_catalog(path);
 
   const int flags = options.read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
   sqlite::Connection connection(path, flags, retry_policy(options));
   const schema::Inspection inspection = schema::inspect(connection);
   if (inspection.empty) throw NotACatalogError(path, "the database is empty");
+  // Before anything is written: a write into a damaged file can spread the damage.
+  if (options.verify_integrity) verify_integrity(connection);
   set_connection_pragmas(connection, options.read_only);
   if (options.read_only) {
     if (inspection.version < schema::kVersion) {
@@ -134,12 +172,6 @@ Catalog Catalog::open(const fs::path& given_path, const OpenOptions& options) {
   } else {
     enable_wal(connection);
     schema::migrate(connection, schema::kVersion);
-  }
-  if (options.verify_integrity) {
-    Statement check(connection, "PRAGMA quick_check");
-    if (!check.step() || check.text(0) != "ok") {
-      throw NotACatalogError(path, "the integrity check failed: " + check.text(0));
-    }
   }
   auto impl = std::unique_ptr<Impl>(new Impl{path, options, std::move(connection),
                                              ArtifactStore(store_directory_of(path)),

@@ -47,8 +47,9 @@ struct OpenOptions {
   std::chrono::milliseconds lease_timeout{std::chrono::minutes(30)};
   /// The name this process records as its host; empty: gethostname().
   std::string host;
-  /// Run PRAGMA quick_check when opening (reads the whole file).
-  bool verify_integrity = false;
+  /// Run PRAGMA quick_check when opening, before anything is written (reads the whole file:
+  /// about 0.1 s for the quickstart's 3.5 MB); a damaged catalog throws DamagedCatalogError.
+  bool verify_integrity = true;
 
   /// Throws InvalidArgumentError naming the field and its bound.
   void validate() const;
@@ -145,9 +146,13 @@ class Catalog {
   /// host a pid that is not alive (or reused), elsewhere a heartbeat older than the lease.
   /// Returns the executions it marked, as they were before.
   std::vector<Execution> recover_stale();
-  /// The latest checkpoint of the most recent interrupted (failed) execution with this key, to
-  /// resume from.
-  std::optional<Checkpoint> find_resume_point(std::string_view key_hash) const;
+  /// The checkpoints of the interrupted (failed) executions with this key that a rerun may resume
+  /// from, the best first: the most recent execution's latest checkpoint, then its earlier ones,
+  /// then those of older executions.
+  std::vector<Checkpoint> resume_points(std::string_view key_hash) const;
+  /// Withdraws a checkpoint found damaged, so that no later rerun picks it again: its row, and
+  /// its artifact's row when nothing else refers to it (the file is then an orphan for gc).
+  void set_aside_checkpoint(const Checkpoint& checkpoint);
 
   /// Copies a finished execution of another catalog (a cluster job's shard) into this one: its
   /// record as it was (times, host, pid, status, message), its scene, its artifacts (re-hashed

@@ -1,5 +1,8 @@
 #include "db/errors.h"
 
+#include <cerrno>
+#include <cstring>
+
 namespace chuteflow::db {
 namespace {
 
@@ -28,5 +31,28 @@ CorruptArtifactError::CorruptArtifactError(const std::filesystem::path& file,
     : CatalogError("artifact file " + quoted(file) + " is damaged: its bytes hash to " +
                    actual_hash + ", the catalog expects " + expected_hash),
       file_(file) {}
+
+DamagedCatalogError::DamagedCatalogError(const std::filesystem::path& file,
+                                         const std::string& check_result)
+    : CatalogError("catalog " + quoted(file) + " is damaged (SQLite integrity check: " +
+                   check_result.substr(0, 200) +
+                   "); nothing was written to it. Restore it from a copy, or rebuild it with "
+                   "`sqlite3 FILE .recover`"),
+      file_(file) {}
+
+void throw_system_error(const std::string& what, int error_number) {
+  const std::string reason = std::strerror(error_number);
+  switch (error_number) {
+    case ENOSPC:
+    case EDQUOT:
+      throw DiskFullError("disk full: " + what + " (" + reason + ")");
+    case EROFS:
+    case EACCES:
+    case EPERM:
+      throw ReadOnlyCatalogError("read-only: " + what + " (" + reason + ")");
+    default:
+      throw StorageError(what + ": " + reason);
+  }
+}
 
 }  // namespace chuteflow::db

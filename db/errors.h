@@ -85,10 +85,34 @@ class CatalogBusyError : public CatalogError {
   using CatalogError::CatalogError;
 };
 
-/// An SQLite or file-system operation failed for another reason (disk full, I/O error).
+/// An SQLite or file-system operation failed (I/O error, disk full, read-only storage).
 class StorageError : public CatalogError {
  public:
   using CatalogError::CatalogError;
+};
+
+/// A write found no space left on the catalog's file system. The transaction was rolled back;
+/// the catalog is as it was before the write.
+class DiskFullError : public StorageError {
+ public:
+  using StorageError::StorageError;
+};
+
+/// A write was asked of a catalog on read-only storage (a read-only mount, no write permission).
+/// Reads (`chuteflow query`, `chuteflow status`) still work.
+class ReadOnlyCatalogError : public StorageError {
+ public:
+  using StorageError::StorageError;
+};
+
+/// The catalog's SQLite integrity check failed: it is refused before anything is written into it.
+class DamagedCatalogError : public CatalogError {
+ public:
+  DamagedCatalogError(const std::filesystem::path& file, const std::string& check_result);
+  const std::filesystem::path& file() const { return file_; }
+
+ private:
+  std::filesystem::path file_;
 };
 
 /// run_query refused its arguments: an unknown view, or a --where that is not one boolean
@@ -97,5 +121,16 @@ class QueryRefusedError : public CatalogError {
  public:
   using CatalogError::CatalogError;
 };
+
+/// run_query stopped a query that ran longer than its time limit.
+class QueryTimeLimitError : public QueryRefusedError {
+ public:
+  using QueryRefusedError::QueryRefusedError;
+};
+
+/// The typed error for a failed file-system call: DiskFullError for ENOSPC and EDQUOT,
+/// ReadOnlyCatalogError for EROFS, EACCES and EPERM, else StorageError. `what` names the
+/// operation and the file; the message adds the system's reason.
+[[noreturn]] void throw_system_error(const std::string& what, int error_number);
 
 }  // namespace chuteflow::db

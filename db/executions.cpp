@@ -282,17 +282,34 @@ std::vector<Checkpoint> Catalog::checkpoints(ExecutionId id) const {
   return found;
 }
 
-std::optional<Checkpoint> Catalog::find_resume_point(std::string_view key_hash) const {
+std::vector<Checkpoint> Catalog::resume_points(std::string_view key_hash) const {
   Statement select(impl_->connection,
                    "SELECT c.execution_id, c.time, a.hash, a.kind, a.size FROM checkpoint c "
                    "JOIN artifact a ON a.hash = c.hash JOIN execution e ON e.id = c.execution_id "
                    "WHERE e.key_hash = ? AND e.status = 'failed' "
                    "AND e.message LIKE 'interrupted%' "
-                   "ORDER BY e.id DESC, c.time DESC LIMIT 1");
+                   "ORDER BY e.id DESC, c.time DESC");
   select.bind_all(key_hash);
-  if (!select.step()) return std::nullopt;
-  return Checkpoint{ExecutionId{select.integer(0)}, select.real(1),
-                    ArtifactRef{select.text(2), select.text(3), select.integer(4)}};
+  std::vector<Checkpoint> found;
+  while (select.step()) {
+    found.push_back({ExecutionId{select.integer(0)}, select.real(1),
+                     ArtifactRef{select.text(2), select.text(3), select.integer(4)}});
+  }
+  return found;
+}
+
+void Catalog::set_aside_checkpoint(const Checkpoint& checkpoint) {
+  impl_->require_writable("set_aside_checkpoint");
+  auto& connection = impl_->connection;
+  connection.write_transaction([&] {
+    Statement remove(connection, "DELETE FROM checkpoint WHERE execution_id = ? AND time = ?");
+    remove.bind_all(checkpoint.execution.value, checkpoint.time).run();
+    Statement orphan(connection,
+                     "DELETE FROM artifact WHERE hash = ?1 "
+                     "AND NOT EXISTS (SELECT 1 FROM checkpoint WHERE hash = ?1) "
+                     "AND NOT EXISTS (SELECT 1 FROM execution_artifact WHERE hash = ?1)");
+    orphan.bind_all(checkpoint.artifact.hash).run();
+  });
 }
 
 }  // namespace chuteflow::db

@@ -19,6 +19,11 @@ struct ResultTable {
   std::vector<std::vector<Cell>> rows;
 };
 
+/// The query's text as quoted in a message: at most 200 characters.
+std::string shown(std::string_view where) {
+  return where.size() <= 200 ? std::string(where) : std::string(where.substr(0, 200)) + "...";
+}
+
 /// Refuses what could end the expression early or start a second statement: an unbalanced
 /// parenthesis, ';', or a comment, outside string literals and quoted identifiers.
 void check_single_expression(std::string_view where) {
@@ -29,7 +34,7 @@ void check_single_expression(std::string_view where) {
       const char close = c == '[' ? ']' : c;
       const auto end = where.find(close, i + 1);
       if (end == std::string_view::npos) {
-        throw QueryRefusedError("--where '" + std::string(where) + "' refused: unterminated " +
+        throw QueryRefusedError("--where '" + shown(where) + "' refused: unterminated " +
                                 std::string(1, c) + " quote");
       }
       i = end;  // a doubled quote ('it''s') is two adjacent literals to this scan: still balanced
@@ -38,17 +43,17 @@ void check_single_expression(std::string_view where) {
     const bool comment = (c == '-' && i + 1 < where.size() && where[i + 1] == '-') ||
                          (c == '/' && i + 1 < where.size() && where[i + 1] == '*');
     if (c == ';' || comment) {
-      throw QueryRefusedError("--where '" + std::string(where) +
+      throw QueryRefusedError("--where '" + shown(where) +
                               "' refused: it must be one boolean expression (no ';', no comments)");
     }
     if (c == '(') ++depth;
     if (c == ')' && --depth < 0) {
-      throw QueryRefusedError("--where '" + std::string(where) +
+      throw QueryRefusedError("--where '" + shown(where) +
                               "' refused: a ')' closes more than the expression opened");
     }
   }
   if (depth != 0) {
-    throw QueryRefusedError("--where '" + std::string(where) + "' refused: unbalanced '('");
+    throw QueryRefusedError("--where '" + shown(where) + "' refused: unbalanced '('");
   }
 }
 
@@ -166,8 +171,14 @@ void write_table(const ResultTable& table, std::ostream& out) {
   }
 }
 
+/// Stops the running statement (SQLITE_INTERRUPT) once the deadline has passed.
+int stop_after_deadline(void* deadline) {
+  return std::chrono::steady_clock::now() >
+         *static_cast<const std::chrono::steady_clock::time_point*>(deadline);
+}
+
 ResultTable select_rows(sqlite::Connection& connection, std::string_view view,
-                        std::string_view where) {
+                        std::string_view where, const QueryLimits& limits) {
   std::string sql = "SELECT * FROM \"" + std::string(view) + "\"";
   if (!where.empty()) sql += " WHERE (" + std::string(where) + ")";
   sqlite3_set_authorizer(connection.handle(), authorize, nullptr);
@@ -178,15 +189,19 @@ ResultTable select_rows(sqlite::Connection& connection, std::string_view view,
   std::unique_ptr<sqlite3_stmt, decltype(&sqlite3_finalize)> statement(raw, sqlite3_finalize);
   if (rc != SQLITE_OK) {
     throw QueryRefusedError("query of view '" + std::string(view) + "' with --where '" +
-                            std::string(where) +
+                            shown(where) +
                             "' refused: " + sqlite3_errmsg(connection.handle()));
   }
   const bool trailing = tail != nullptr && std::string_view(tail).find_first_not_of(" \t\r\n") !=
                                                std::string_view::npos;
   if (trailing || !sqlite3_stmt_readonly(statement.get())) {
-    throw QueryRefusedError("--where '" + std::string(where) +
+    throw QueryRefusedError("--where '" + shown(where) +
                             "' refused: it must be one read-only boolean expression");
   }
+  std::chrono::steady_clock::time_point deadline =
+      std::chrono::steady_clock::now() + limits.time_limit;
+  // Checked every 10^4 virtual-machine steps: well under a millisecond apart.
+  sqlite3_progress_handler(connection.handle(), 10000, stop_after_deadline, &deadline);
   ResultTable table;
   const int columns = sqlite3_column_count(statement.get());
   for (int c = 0; c < columns; ++c)
@@ -197,8 +212,16 @@ ResultTable select_rows(sqlite::Connection& connection, std::string_view view,
     // A generic SQL error while stepping comes from evaluating the expression (a refused
     // function, a bad argument); I/O, corruption and busy errors keep their own types.
     const int primary = step & 0xff;
+    if (primary == SQLITE_INTERRUPT) {
+      sqlite3_progress_handler(connection.handle(), 0, nullptr, nullptr);
+      throw QueryTimeLimitError(
+          "query of view '" + std::string(view) + "' with --where '" + shown(where) +
+          "' stopped: it ran longer than its time limit of " +
+          std::to_string(limits.time_limit.count()) +
+          " ms (a recursive or cross-joined expression?); nothing was changed");
+    }
     if (primary == SQLITE_ERROR || primary == SQLITE_AUTH || primary == SQLITE_READONLY) {
-      throw QueryRefusedError("--where '" + std::string(where) +
+      throw QueryRefusedError("--where '" + shown(where) +
                               "' refused while running: " + sqlite3_errmsg(connection.handle()));
     }
     if (step != SQLITE_ROW) connection.fail(step, "query of view '" + std::string(view) + "'");
@@ -249,7 +272,12 @@ const std::vector<std::string>& query_views() {
 }
 
 void run_query(const std::filesystem::path& catalog_path, std::string_view view,
-               std::string_view where, QueryFormat format, std::ostream& out) {
+               std::string_view where, QueryFormat format, std::ostream& out,
+               const QueryLimits& limits) {
+  if (limits.time_limit.count() <= 0) {
+    throw InvalidArgumentError("query time limit = " + std::to_string(limits.time_limit.count()) +
+                               " ms: must be > 0");
+  }
   if (!is_query_view(view)) {
     std::string known;
     for (const auto& name : query_views()) known += (known.empty() ? "" : ", ") + name;
@@ -264,7 +292,7 @@ void run_query(const std::filesystem::path& catalog_path, std::string_view view,
   sqlite::Connection connection(catalog_path, SQLITE_OPEN_READONLY, sqlite::RetryPolicy{});
   schema::inspect(connection);
   connection.exec("PRAGMA query_only = ON");
-  const ResultTable table = select_rows(connection, view, where);
+  const ResultTable table = select_rows(connection, view, where, limits);
   switch (format) {
     case QueryFormat::kCsv:
       write_csv(table, out);

@@ -1,6 +1,7 @@
 // The read-only query behind `chuteflow query VIEW [--where EXPR] [--format csv|json|table]`.
 #pragma once
 
+#include <chrono>
 #include <filesystem>
 #include <ostream>
 #include <string>
@@ -17,12 +18,20 @@ QueryFormat query_format_from_string(std::string_view name);
 /// The views a user may query (documented in docs/catalog.md).
 const std::vector<std::string>& query_views();
 
+/// Bounds on one query.
+struct QueryLimits {
+  /// A query still running after this long is stopped (QueryTimeLimitError).
+  std::chrono::milliseconds time_limit{std::chrono::seconds(60)};
+};
+
 /// Writes the rows of `view` matching the boolean SQL expression `where` (empty: all rows) to
 /// `out`. The catalog is opened read-only (SQLITE_OPEN_READONLY and PRAGMA query_only); the
 /// expression must be one expression over the view's columns (no second statement, no
 /// unbalanced parenthesis, no access to tables other than the views). Throws QueryRefusedError
-/// for an unknown view or a refused expression, NotACatalogError for a file that is no catalog.
+/// for an unknown view or a refused expression, QueryTimeLimitError for a query that runs past
+/// limits.time_limit, NotACatalogError for a file that is no catalog.
 void run_query(const std::filesystem::path& catalog_path, std::string_view view,
-               std::string_view where, QueryFormat format, std::ostream& out);
+               std::string_view where, QueryFormat format, std::ostream& out,
+               const QueryLimits& limits = {});
 
 }  // namespace chuteflow::db

@@ -532,8 +532,12 @@ void check_file_header(const std::filesystem::path& file) {
         file, "its SQLite header is damaged (page size " + std::to_string(page_size) + ")");
   }
   // Without a valid in-header page count (files of very old SQLite writers) the size must at
-  // least be whole pages. A file may be longer than its header says while a checkpoint grows it.
-  const bool truncated = count_valid ? size < expected : size % page_size != 0;
+  // least be whole pages. A file may be longer than its header says while a checkpoint grows it,
+  // and shorter while a -wal file holds the rest: a checkpoint that ran out of disk space after
+  // writing page 1 leaves the file so, and SQLite reads the missing pages from the -wal.
+  const auto wal_size = std::filesystem::file_size(file.string() + "-wal", error);
+  const bool wal_holds_pages = !error && wal_size > 0;
+  const bool truncated = count_valid ? size < expected && !wal_holds_pages : size % page_size != 0;
   if (truncated) {
     throw NotACatalogError(file, "the file is truncated: " + std::to_string(size) +
                                      " bytes, its header describes " + std::to_string(page_count) +

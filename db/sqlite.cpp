@@ -5,6 +5,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <random>
 #include <thread>
@@ -18,15 +20,50 @@ bool is_busy(int result_code) {
   return primary == SQLITE_BUSY || primary == SQLITE_LOCKED;
 }
 
+/// True when new files can be made beside `file` (its -shm and -wal).
+bool writable_folder(const std::filesystem::path& file) {
+  const std::filesystem::path folder =
+      file.parent_path().empty() ? std::filesystem::path(".") : file.parent_path();
+  return ::access(folder.c_str(), W_OK) == 0;
+}
+
+/// `file:PATH?immutable=1`, PATH percent-encoded (RFC 3986 unreserved characters and '/' kept).
+std::string immutable_uri(const std::filesystem::path& file) {
+  std::string uri = "file:";
+  for (const unsigned char c : std::filesystem::absolute(file).string()) {
+    if (std::isalnum(c) || c == '/' || c == '-' || c == '.' || c == '_' || c == '~') {
+      uri += static_cast<char>(c);
+    } else {
+      constexpr char kHex[] = "0123456789ABCDEF";
+      uri += '%';
+      uri += kHex[c >> 4];
+      uri += kHex[c & 0xf];
+    }
+  }
+  return uri + "?immutable=1";
+}
+
 }  // namespace
 
 Connection::Connection(const std::filesystem::path& file, int flags, const RetryPolicy& retry)
     : file_(file), retry_(retry) {
-  const int rc = sqlite3_open_v2(file.c_str(), &handle_, flags | SQLITE_OPEN_NOMUTEX, nullptr);
+  // A WAL-mode database opened read-only still needs its -shm file; on read-only storage without
+  // one (and without a -wal, whose frames it would have to read) it is opened immutable: nothing
+  // can change it there.
+  const bool immutable = (flags & SQLITE_OPEN_READONLY) != 0 && !writable_folder(file) &&
+                         !std::filesystem::exists(file.string() + "-shm") &&
+                         !std::filesystem::exists(file.string() + "-wal");
+  const std::string name = immutable ? immutable_uri(file) : file.string();
+  if (immutable) flags |= SQLITE_OPEN_URI;
+  const int rc = sqlite3_open_v2(name.c_str(), &handle_, flags | SQLITE_OPEN_NOMUTEX, nullptr);
   if (rc != SQLITE_OK) {
     const std::string message = handle_ ? sqlite3_errmsg(handle_) : sqlite3_errstr(rc);
+    const int system_errno = handle_ ? sqlite3_system_errno(handle_) : 0;
     sqlite3_close_v2(handle_);
     handle_ = nullptr;
+    if (system_errno == ENOSPC || system_errno == EROFS || system_errno == EACCES) {
+      throw_system_error("cannot open catalog '" + file.string() + "'", system_errno);
+    }
     throw StorageError("cannot open catalog '" + file.string() + "': " + message);
   }
   sqlite3_extended_result_codes(handle_, 1);
@@ -59,6 +96,18 @@ void Connection::fail(int result_code, std::string_view context) const {
   if (is_busy(result_code)) throw CatalogBusyError("catalog busy: " + detail);
   if (primary == SQLITE_NOTADB || primary == SQLITE_CORRUPT) {
     throw NotACatalogError(file_, std::string(context) + ": " + sqlite3_errmsg(handle_));
+  }
+  const int system_errno = sqlite3_system_errno(handle_);
+  if (primary == SQLITE_FULL || (primary == SQLITE_IOERR && system_errno == ENOSPC)) {
+    throw DiskFullError("disk full: catalog '" + file_.string() + "': " + std::string(context) +
+                        " found no space left on its file system; the transaction was rolled "
+                        "back. Free space and rerun");
+  }
+  if (primary == SQLITE_READONLY || (primary == SQLITE_IOERR && system_errno == EROFS)) {
+    throw ReadOnlyCatalogError("read-only: catalog '" + file_.string() + "' cannot be written (" +
+                               std::string(context) +
+                               "): its file or folder is on read-only storage or not writable. "
+                               "`chuteflow query` and `chuteflow status` can still read it");
   }
   throw StorageError(detail);
 }

@@ -18,6 +18,7 @@ add_library(chuteflow_pipeline STATIC
   stage_request.cpp
   workflow.cpp
   stages/fit_stage.cpp
+  stages/flow_checkpoint.cpp
   stages/flow_stage.cpp
   stages/predict_stage.cpp
   stages/report_stage.cpp

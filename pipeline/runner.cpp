@@ -38,6 +38,27 @@ bool must_run(ResolutionState state) {
   return state == ResolutionState::kToRun || state == ResolutionState::kWaiting;
 }
 
+/// The error a failed stage printed last in its log ("<stage>: ...", as the stage mains write
+/// it), at most 400 characters; empty when the log ends otherwise or cannot be read.
+std::string stage_error(const std::filesystem::path& log, std::string_view stage) {
+  std::ifstream in(log, std::ios::binary);
+  if (!in) return {};
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  const std::streamoff tail = std::min<std::streamoff>(size, 4096);
+  std::string text(static_cast<std::size_t>(tail), '\0');
+  in.seekg(size - tail);
+  in.read(text.data(), tail);
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r' || text.back() == ' ')) {
+    text.pop_back();
+  }
+  const std::size_t start = text.find_last_of('\n');
+  std::string line = start == std::string::npos ? text : text.substr(start + 1);
+  if (!line.starts_with(std::string(stage) + ": ")) return {};
+  if (line.size() > 400) line = line.substr(0, 400) + "...";
+  return line;
+}
+
 }  // namespace
 
 std::filesystem::path request_file(const InvocationSettings& settings,
@@ -325,7 +346,11 @@ RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions
         report_skipped(i);
       } else {
         ++summary.failed;
+        // The stage's own reason, so that the runner's output says why, not only how it ended.
+        const std::string said =
+            stage_error(log_file(settings, node.request), stage_name(node.request.stage));
         out << to_string(update.state) << "    " << node.request.title() << ": " << update.reason
+            << (said.empty() ? "" : ": " + said)
             << " (log: " << log_file(settings, node.request).string() << ")\n"
             << std::flush;
       }

@@ -21,6 +21,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -325,6 +326,9 @@ int chuteflow_main(int argc, char** argv) {
   query->add_option("--where", where, "SQL expression over the view's columns");
   query->add_option("--format", format, "csv, json or table");
   query->add_option("--catalog", flags.catalog, "the catalog file; default ./chuteflow.db");
+  double time_limit_s = 60.0;
+  query->add_option("--time-limit", time_limit_s, "seconds before the query is stopped; default 60")
+      ->check(CLI::Range(1e-3, 1e6));
 
   std::string request_file;
   CLI::App* report = app.add_subcommand("report", "the HTML report of a workflow");
@@ -349,7 +353,10 @@ int chuteflow_main(int argc, char** argv) {
     if (*run) return command_run(flags, argv[0]);
     if (*status) return command_status(flags);
     if (*query) {
-      db::run_query(flags.catalog, view, where, db::query_format_from_string(format), std::cout);
+      const db::QueryLimits limits{std::chrono::milliseconds(
+          static_cast<std::int64_t>(std::ceil(time_limit_s * 1000.0)))};
+      db::run_query(flags.catalog, view, where, db::query_format_from_string(format), std::cout,
+                    limits);
       return kExitOk;
     }
     if (*report) return command_report(flags, request_file, out_dir, threads, shard_path);

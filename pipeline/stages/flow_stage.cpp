@@ -9,6 +9,7 @@
 #include "pipeline/progress.h"
 #include "pipeline/report/vtk_writer.h"
 #include "pipeline/sample/profile_codec.h"
+#include "pipeline/stages/flow_checkpoint.h"
 #include "pipeline/stages/stage_configs.h"
 #include "pipeline/stages/stage_runner.h"
 
@@ -30,72 +31,6 @@
 namespace chuteflow::pipeline {
 
 namespace {
-
-/// What a flow has accumulated; saved with each checkpoint.
-struct FlowRecord {
-  std::vector<dem::TimeSeriesSample> samples;
-  std::vector<dem::measure::ProfileFrame> frames;
-};
-
-std::vector<std::uint8_t> as_bytes(std::span<const std::byte> bytes) {
-  std::vector<std::uint8_t> out(bytes.size());
-  if (!bytes.empty()) std::memcpy(out.data(), bytes.data(), bytes.size());
-  return out;
-}
-
-std::vector<std::byte> as_std_bytes(std::span<const std::uint8_t> bytes) {
-  std::vector<std::byte> out(bytes.size());
-  if (!bytes.empty()) std::memcpy(out.data(), bytes.data(), bytes.size());
-  return out;
-}
-
-nlohmann::json samples_to_json(const std::vector<dem::TimeSeriesSample>& samples) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (const dem::TimeSeriesSample& s : samples) {
-    rows.push_back({s.time, s.kinetic_energy_translational, s.kinetic_energy_rotational,
-                    s.kinetic_energy, s.y_com, s.surface_height, s.particle_count, s.max_overlap});
-  }
-  return rows;
-}
-
-std::vector<dem::TimeSeriesSample> samples_from_json(const nlohmann::json& rows) {
-  std::vector<dem::TimeSeriesSample> samples;
-  for (const nlohmann::json& row : rows) {
-    dem::TimeSeriesSample s;
-    s.time = row[0];
-    s.kinetic_energy_translational = row[1];
-    s.kinetic_energy_rotational = row[2];
-    s.kinetic_energy = row[3];
-    s.y_com = row[4];
-    s.surface_height = row[5];
-    s.particle_count = row[6];
-    s.max_overlap = row[7];
-    samples.push_back(s);
-  }
-  return samples;
-}
-
-// CBOR keeps doubles bit for bit and carries the binary state as it is.
-std::vector<std::byte> encode_checkpoint(const dem::State& state, const FlowRecord& record) {
-  const std::vector<std::byte> state_bytes = dem::serialize(state);
-  nlohmann::json document = {
-      {"format", "chuteflow-flow-checkpoint-1"},
-      {"state", nlohmann::json::binary(as_bytes(state_bytes))},
-      {"samples", samples_to_json(record.samples)},
-      {"frames", nlohmann::json::binary(sample::encode_profile_frames(record.frames))}};
-  return as_std_bytes(nlohmann::json::to_cbor(document));
-}
-
-std::pair<dem::State, FlowRecord> decode_checkpoint(std::span<const std::byte> bytes) {
-  const nlohmann::json document = nlohmann::json::from_cbor(as_bytes(bytes));
-  if (document.value("format", "") != "chuteflow-flow-checkpoint-1") {
-    throw InputError("checkpoint: not a chuteflow flow checkpoint");
-  }
-  FlowRecord record;
-  record.samples = samples_from_json(document.at("samples"));
-  record.frames = sample::decode_profile_frames(document.at("frames").get_binary());
-  return {dem::deserialize(as_std_bytes(document.at("state").get_binary())), std::move(record)};
-}
 
 db::TimeSeries to_time_series(const std::vector<dem::TimeSeriesSample>& samples) {
   db::TimeSeries series{"flow", {}};
@@ -145,6 +80,38 @@ std::filesystem::path vtk_folder(const VtkSettings& vtk, const db::Catalog& cata
   return std::filesystem::absolute(folder / key_hash.substr(0, 12));
 }
 
+/// The state and record of the best intact checkpoint of an interrupted run with this key, or
+/// nullopt (start from t = 0). A damaged checkpoint (its bytes fail their hash, its file is gone,
+/// or it does not decode) is set aside, said so, and the previous one tried.
+std::optional<std::pair<dem::State, FlowRecord>> resume(db::Catalog& catalog,
+                                                        const StageWork& work) {
+  const std::vector<db::Checkpoint> candidates = catalog.resume_points(work.resolution.key_hash);
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    const db::Checkpoint& checkpoint = candidates[i];
+    std::string damage;
+    try {
+      auto resumed = decode_checkpoint(catalog.read_artifact(checkpoint.artifact.hash));
+      work.context.log << work.request.title() << ": resuming from the checkpoint at t = "
+                       << checkpoint.time << "\n";
+      return resumed;
+    } catch (const db::CorruptArtifactError& error) {
+      damage = error.what();
+    } catch (const db::ArtifactNotFoundError& error) {
+      damage = error.what();
+    } catch (const dem::SerializationError& error) {
+      damage = error.what();
+    }
+    catalog.set_aside_checkpoint(checkpoint);
+    work.context.log << work.request.title() << ": the checkpoint at t = " << checkpoint.time
+                     << " (execution " << checkpoint.execution.value << ") is damaged, set aside: "
+                     << damage << "; "
+                     << (i + 1 < candidates.size() ? "trying the previous checkpoint"
+                                                    : "starting from t = 0")
+                     << "\n";
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 db::StageOutputs flow_stage(const StageWork& work) {
@@ -170,13 +137,7 @@ db::StageOutputs flow_stage(const StageWork& work) {
       dem::measure::BinSpec::covering(-0.5, height, measure.bin_width);
 
   FlowRecord record;
-  if (auto resume = catalog.find_resume_point(work.resolution.key_hash)) {
-    auto [resumed, saved] = decode_checkpoint(catalog.read_artifact(resume->artifact.hash));
-    state = std::move(resumed);
-    record = std::move(saved);
-    work.context.log << work.request.title()
-                     << ": resuming from the checkpoint at t = " << resume->time << "\n";
-  }
+  if (auto resumed = resume(catalog, work)) std::tie(state, record) = std::move(*resumed);
   const double start_time = state.phase == dem::Phase::kFlowing ? state.time() : 0.0;
   std::unique_ptr<report::VtkSnapshotSeries> snapshots;
   if (vtk.interval > 0.0) {
@@ -256,7 +217,7 @@ db::StageOutputs flow_stage(const StageWork& work) {
   outputs.artifacts.push_back(
       {"profile_frames",
        catalog.store_artifact("profile_frames",
-                              as_std_bytes(sample::encode_profile_frames(record.frames)))});
+                              to_std_bytes(sample::encode_profile_frames(record.frames)))});
   outputs.time_series.push_back(to_time_series(record.samples));
   outputs.scalars = {
       {"steps", {static_cast<double>(final_state.step), 0.0}},

@@ -4,7 +4,7 @@ chuteflow_add_test(db_hashing_test
   LIBS chuteflow::db)
 chuteflow_add_test(db_catalog_test
   SOURCES catalog_roundtrip_test.cpp catalog_integrity_test.cpp catalog_import_test.cpp
-    query_test.cpp
+    catalog_fault_test.cpp query_test.cpp
   LIBS chuteflow::db SQLite::SQLite3)
 
 # The child process that catalog_process_test starts, kills and runs concurrently.

@@ -260,7 +260,7 @@ TEST_F(CatalogRoundTrip, CheckpointsOfAnInterruptedRunAreTheResumePoint) {
   writer.record_checkpoint(id, 20.0, late);
   EXPECT_EQ(writer.checkpoints(id).size(), 2u);
   EXPECT_TRUE(writer.has_artifact(late.hash));                         // trusted at once
-  EXPECT_FALSE(writer.find_resume_point(key.key_hash()).has_value());  // still running
+  EXPECT_TRUE(writer.resume_points(key.key_hash()).empty());  // still running
 
   OpenOptions node_b;
   node_b.host = "node-b";
@@ -268,11 +268,19 @@ TEST_F(CatalogRoundTrip, CheckpointsOfAnInterruptedRunAreTheResumePoint) {
   Catalog resumer = Catalog::open(file_, node_b);
   const ExecutionId next = resumer.begin_execution(key);  // marks the stale run failed first
   EXPECT_NE(next, id);
-  const auto resume = resumer.find_resume_point(key.key_hash());
-  ASSERT_TRUE(resume.has_value());
-  EXPECT_EQ(resume->execution, id);
-  EXPECT_EQ(resume->time, 20.0);
-  EXPECT_EQ(resume->artifact, late);
+  const std::vector<Checkpoint> resume = resumer.resume_points(key.key_hash());
+  ASSERT_EQ(resume.size(), 2u);
+  EXPECT_EQ(resume[0], (Checkpoint{id, 20.0, late}));
+  EXPECT_EQ(resume[1], (Checkpoint{id, 10.0, early}));
+
+  // A damaged checkpoint set aside is never offered again; the earlier one is next.
+  resumer.set_aside_checkpoint(resume[0]);
+  const std::vector<Checkpoint> left = resumer.resume_points(key.key_hash());
+  ASSERT_EQ(left.size(), 1u);
+  EXPECT_EQ(left[0], resume[1]);
+  EXPECT_FALSE(resumer.has_artifact(late.hash));
+  EXPECT_TRUE(resumer.has_artifact(early.hash));
+  EXPECT_TRUE(resumer.check().ok());
 }
 
 TEST_F(CatalogRoundTrip, GcRemovesOnlyUntrustedFiles) {

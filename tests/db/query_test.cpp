@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <fstream>
 #include <sstream>
 
@@ -134,6 +135,42 @@ TEST_F(Query, WhereCannotWriteOrEscapeTheExpression) {
                 .find("22.0"),
             std::string::npos);
   EXPECT_NE(query("runs", "message = 'a;b'", QueryFormat::kCsv).find("run_id"), std::string::npos);
+}
+
+TEST_F(Query, AQueryThatRunsPastItsTimeLimitIsStopped) {
+  // Never returns a row and never ends: without the limit the query runs forever.
+  const std::string where =
+      "EXISTS (WITH RECURSIVE c(x) AS (SELECT 1 UNION ALL SELECT x + 1 FROM c) "
+      "SELECT 1 FROM c WHERE x < 0)";
+  const std::string before = file_hash(file_);
+  std::ostringstream out;
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    run_query(file_, "bulk", where, QueryFormat::kCsv, out, {std::chrono::milliseconds(200)});
+    FAIL() << "the query returned";
+  } catch (const QueryTimeLimitError& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find("time limit of 200 ms"), std::string::npos) << message;
+    EXPECT_NE(message.find("view 'bulk'"), std::string::npos) << message;
+  }
+  // Stopped within 10 ms of virtual-machine steps after the deadline; 20 s leaves room for a
+  // loaded machine and still fails a query that ignores the limit.
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(20));
+  EXPECT_TRUE(out.str().empty());
+  EXPECT_EQ(file_hash(file_), before);
+  EXPECT_THROW(run_query(file_, "bulk", "", QueryFormat::kCsv, out, {std::chrono::milliseconds(0)}),
+               InvalidArgumentError);
+}
+
+TEST_F(Query, ALongExpressionIsQuotedShortInTheMessage) {
+  const std::string where = "run_id = 1 AND " + std::string(100'000, '(');
+  try {
+    query("bulk", where, QueryFormat::kCsv);
+    FAIL() << "accepted";
+  } catch (const QueryRefusedError& error) {
+    EXPECT_LT(std::string(error.what()).size(), 400u);
+    EXPECT_NE(std::string(error.what()).find("unbalanced"), std::string::npos) << error.what();
+  }
 }
 
 TEST_F(Query, FormatsAreParsedStrictly) {

@@ -1,10 +1,11 @@
 // The real stage executables on a tiny workflow and a real catalog file: the first run computes
 // every stage and lists the angle in the `bulk` view with its verdict, the second is all up to
-// date, editing the angle reruns only that scene's flow and sample; a `chuteflow run` killed with
-// SIGKILL during a flow, after a checkpoint, resumes from it on the rerun and ends bit for bit
-// equal to an uninterrupted run; a runner stopped with SIGTERM stops its stages before it exits;
-// an unstable flow exits 4, is recorded and sampled as unstable and is not rerun; a flow on an
-// unstable settle exits "blocked".
+// date, editing the angle reruns only that scene's flow and sample, a sample rerun on a damaged
+// flow artifact fails with the reason in the runner's output; a `chuteflow run` killed with
+// SIGKILL during a flow, after two checkpoints of which the latest is then damaged, resumes from
+// the earlier one on the rerun and ends bit for bit equal to an uninterrupted run; a runner
+// stopped with SIGTERM stops its stages before it exits; an unstable flow exits 4, is recorded and
+// sampled as unstable and is not rerun; a flow on an unstable settle exits "blocked".
 #include "db/catalog.h"
 #include "db/query.h"
 #include "dem/scene.h"
@@ -158,7 +159,26 @@ TEST_F(EndToEnd, SecondRunIsUpToDateAndAKilledFlowResumesBitForBit) {
   EXPECT_THAT(text("a3.log"), ::testing::Not(HasSubstr("theta_deg=24")));
   EXPECT_EQ(bulk_view(dir_ / "a.db").size(), 2u);
 
-  // The same workflow on a second catalog, killed once the flow has written a checkpoint.
+  // A damaged input artifact met by a rerun sample: the runner's own output says why it failed.
+  {
+    const db::Catalog catalog = db::Catalog::open(dir_ / "a.db");
+    const db::Execution flow = done_flow(catalog, 25.0);
+    for (const db::OutputArtifact& output : catalog.artifacts(flow.id)) {
+      if (output.role != "profile_frames") continue;
+      std::fstream file(catalog.artifact_path(output.artifact.hash),
+                        std::ios::in | std::ios::out | std::ios::binary);
+      file.seekp(20);
+      file.write("damaged", 7);
+    }
+  }
+  std::string resampled = edited;
+  resampled.replace(resampled.find("\"report\""), 8,
+                    "\"sample\": {\"shear_rate_half_window\": 3}, \"report\"");
+  std::ofstream(dir_ / "tiny25s.json") << resampled;
+  EXPECT_EQ(run("a.db", "a4.log", "tiny25s.json"), 1) << text("a4.log");
+  EXPECT_THAT(text("a4.log"), HasSubstr("is damaged: its bytes hash to")) << text("a4.log");
+
+  // The same workflow on a second catalog, killed once the flow has written two checkpoints.
   const pid_t pid = start_run("b.db", "b1.log");
   bool checkpointed = false;
   for (int i = 0; i < 1200 && !checkpointed; ++i) {
@@ -172,7 +192,7 @@ TEST_F(EndToEnd, SecondRunIsUpToDateAndAKilledFlowResumesBitForBit) {
       db::ExecutionFilter filter;
       filter.stage = "flow";
       for (const db::Execution& flow : catalog.executions(filter)) {
-        checkpointed = checkpointed || !catalog.checkpoints(flow.id).empty();
+        checkpointed = checkpointed || catalog.checkpoints(flow.id).size() >= 2;
       }
     } catch (const db::CatalogError&) {
       // Caught mid-creation: look again.
@@ -181,9 +201,29 @@ TEST_F(EndToEnd, SecondRunIsUpToDateAndAKilledFlowResumesBitForBit) {
   ASSERT_TRUE(checkpointed) << text("b1.log");
   ::kill(-pid, SIGKILL);
   ::waitpid(pid, nullptr, 0);
+  // The latest checkpoint is damaged on disk: the rerun sets it aside and resumes from the one
+  // before, and still ends bit for bit equal.
+  double damaged_time = 0.0;
+  {
+    const db::Catalog catalog = db::Catalog::open(dir_ / "b.db");
+    db::ExecutionFilter filter;
+    filter.stage = "flow";
+    const db::Execution flow = catalog.executions(filter).at(0);
+    const db::Checkpoint latest = catalog.checkpoints(flow.id).back();
+    damaged_time = latest.time;
+    std::fstream file(catalog.artifact_path(latest.artifact.hash),
+                      std::ios::in | std::ios::out | std::ios::binary);
+    file.seekp(100);
+    file.write("damaged", 7);
+  }
 
   ASSERT_EQ(run("b.db", "b2.log"), 0) << text("b2.log");
   EXPECT_THAT(text("b2.log"), HasSubstr("resumes from its last checkpoint"));
+  std::ostringstream damage;
+  damage << "the checkpoint at t = " << damaged_time;
+  EXPECT_THAT(flow_logs("b.db"), HasSubstr(damage.str()));
+  EXPECT_THAT(flow_logs("b.db"), HasSubstr("is damaged, set aside"));
+  EXPECT_THAT(flow_logs("b.db"), HasSubstr("trying the previous checkpoint"));
   EXPECT_THAT(flow_logs("b.db"), HasSubstr("resuming from the checkpoint at t = "));
 
   const db::Catalog a = db::Catalog::open(dir_ / "a.db");
