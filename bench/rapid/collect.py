@@ -8,13 +8,18 @@ n2_over_p and their _err (steady runs only), t95, the dominant frequencies of y_
 KE with their resolution and verdict, delta_h_bulk (max - min of the per-frame bulk height over
 the analysed window) and h_bulk_rms_peak_to_peak (2 sqrt(2) times its standard deviation: the
 peak-to-peak of a sine of that rms), and the flow's cost: simulated time, wall time, threads,
-particle-steps per second. Standard library only; opens the catalog read-only.
+particle-steps per second. Flows not yet sampled (running, interrupted, or stopped short of
+their sample) are listed from their last checkpoint, with status "in progress": the simulated
+time reached, the kinetic energy per grain over the last 100 t0 and its trend per t0 over the
+last 200 t0. Standard library only; opens the catalog read-only.
 """
 import argparse
 import json
 import math
+import os
 import sqlite3
 import statistics
+import struct
 import sys
 
 BULK = ["theta_deg", "layer_height", "status", "I", "I_err", "phi", "phi_err", "mu", "mu_err",
@@ -77,6 +82,83 @@ def scalar(db, run, name):
     return None if row is None else row["value"]
 
 
+def cbor(data, i=0):
+    """The item at data[i:] of a CBOR document (RFC 8949, the subset nlohmann::json writes)."""
+    head = data[i]
+    major, info = head >> 5, head & 31
+    i += 1
+    if major == 7:
+        if info == 25:
+            raise ValueError("half-precision float")
+        if info in (26, 27):
+            size = 4 if info == 26 else 8
+            return struct.unpack(">f" if size == 4 else ">d", data[i:i + size])[0], i + size
+        return {20: False, 21: True, 22: None}[info], i
+    if info >= 24:
+        size = 1 << (info - 24)
+        value, i = int.from_bytes(data[i:i + size], "big"), i + size
+    else:
+        value = info
+    if major == 0:
+        return value, i
+    if major == 1:
+        return -1 - value, i
+    if major in (2, 3):
+        chunk = data[i:i + value]
+        return (chunk if major == 2 else chunk.decode()), i + value
+    if major == 4:
+        items = []
+        for _ in range(value):
+            item, i = cbor(data, i)
+            items.append(item)
+        return items, i
+    if major == 5:
+        items = {}
+        for _ in range(value):
+            key, i = cbor(data, i)
+            items[key], i = cbor(data, i)
+        return items, i
+    return cbor(data, i)  # a tag: its item
+
+
+def trend(times, values):
+    """Least-squares slope of values against times."""
+    mean_t, mean_v = statistics.fmean(times), statistics.fmean(values)
+    var = sum((t - mean_t) ** 2 for t in times)
+    return sum((t - mean_t) * (v - mean_v) for t, v in zip(times, values)) / var if var else None
+
+
+def in_progress(db, path, sampled_flows):
+    """Flows without a sample, from their last checkpoint's time series."""
+    rows = []
+    for flow in db.execute("SELECT run_id, status, config FROM runs WHERE stage = 'flow' "
+                           "ORDER BY run_id").fetchall():
+        if flow["run_id"] in sampled_flows:
+            continue
+        last = db.execute("SELECT time, store_path FROM checkpoints WHERE run_id = ? "
+                          "ORDER BY time DESC LIMIT 1", (flow["run_id"],)).fetchone()
+        if last is None:
+            continue
+        with open(os.path.join(path + ".store", last["store_path"]), "rb") as handle:
+            samples = cbor(handle.read())[0]["samples"]
+        # Each row: t, KE translational, KE rotational, KE, y_com, surface height, N, max overlap.
+        t_end = samples[-1][0]
+        recent = [r for r in samples if r[0] >= t_end - 100.0]
+        slope_rows = [r for r in samples if r[0] >= t_end - 200.0]
+        config = json.loads(flow["config"] or "{}")
+        flow_config = config.get("flow", config)
+        rows.append({
+            "flow_run_id": flow["run_id"], "status": "in progress",
+            "execution_status": flow["status"],
+            "theta_deg": flow_config.get("theta_deg"),
+            "simulated_time": t_end,
+            "ke_last_100": statistics.fmean(r[3] for r in recent),
+            "ke_trend_per_t0": trend([r[0] for r in slope_rows], [r[3] for r in slope_rows]),
+            "y_com_last_100": statistics.fmean(r[4] for r in recent),
+            "max_overlap": max(r[7] for r in samples)})
+    return rows
+
+
 def collect(path):
     db = connect(path)
     rows = []
@@ -91,7 +173,8 @@ def collect(path):
         row.update(h_bulk_swing(db, run))
         row.update(flow_cost(db, flow_of(db, run)))
         rows.append(row)
-    return rows
+    sampled = {r.get("flow_run_id") for r in rows}
+    return rows + in_progress(db, path, sampled)
 
 
 def fmt(value, err=None, digits=3):
@@ -106,6 +189,12 @@ def markdown(rows):
             "| Δh_bulk | t simulated | wall (s) |")
     lines = [head, "|" + "|".join(["---"] * (head.count("|") - 1)) + "|"]
     for r in rows:
+        if r["status"] == "in progress":
+            lines.append(f"| {fmt(r['theta_deg'])} | in progress: t = {r['simulated_time']:.0f}, "
+                         f"KE {r['ke_last_100']:.0f} m g d, {r['ke_trend_per_t0']:+.2f} per t0 "
+                         "|" + " |" * (head.count("|") - 3))
+            continue
+
         def freq(name):
             if r.get(f"f_{name}") is None:
                 return "—"
