@@ -16,6 +16,7 @@ add_library(chuteflow_pipeline STATIC
   resolve.cpp
   stage_kind.cpp
   stage_request.cpp
+  state_export.cpp
   workflow.cpp
   stages/fit_stage.cpp
   stages/flow_checkpoint.cpp

@@ -7,6 +7,7 @@
 #include "pipeline/shard_merge.h"
 #include "pipeline/slurm_executor.h"
 #include "pipeline/stage_cli.h"
+#include "pipeline/state_export.h"
 #include "pipeline/stages/report_stage.h"
 #include "pipeline/stages/stage_configs.h"
 #include "pipeline/workflow.h"
@@ -344,6 +345,21 @@ int chuteflow_main(int argc, char** argv) {
   std::string shard_path;
   report->add_option("--shard", shard_path, "cluster jobs: record the execution in this shard");
 
+  StateExportRequest export_request;
+  CLI::App* exporter = app.add_subcommand(
+      "export", "a stored state as a LIGGGHTS/LAMMPS data file, a dump custom frame and VTK");
+  exporter->add_option("run_id", export_request.run_id, "the run (chuteflow query runs)")
+      ->required();
+  exporter->add_option("--role", export_request.role,
+                       "settled_state or final_state; default: the run's one state");
+  exporter->add_option("--out", export_request.out_prefix,
+                       "writes OUT.data, OUT.dump and OUT.vtk")
+      ->required();
+  exporter->add_option("--headroom", export_request.options.headroom,
+                       "data file: box top above the highest centre, in d")
+      ->capture_default_str();
+  exporter->add_option("--catalog", flags.catalog, "the catalog file; default ./chuteflow.db");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -360,6 +376,13 @@ int chuteflow_main(int argc, char** argv) {
       return kExitOk;
     }
     if (*report) return command_report(flags, request_file, out_dir, threads, shard_path);
+    if (*exporter) {
+      export_request.catalog = flags.catalog;
+      for (const auto& path : export_state(export_request)) {
+        std::cout << "wrote " << path.string() << "\n";
+      }
+      return kExitOk;
+    }
   } catch (const InputError& error) {
     std::cerr << "chuteflow: " << error.what() << "\n";
     return kExitBadInput;
