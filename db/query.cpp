@@ -119,8 +119,9 @@ void write_csv(const ResultTable& table, std::ostream& out) {
   }
 }
 
-void write_json(const ResultTable& table, std::ostream& out) {
-  nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+std::vector<nlohmann::ordered_json> json_rows(const ResultTable& table) {
+  std::vector<nlohmann::ordered_json> rows;
+  rows.reserve(table.rows.size());
   for (const auto& row : table.rows) {
     nlohmann::ordered_json object = nlohmann::ordered_json::object();
     for (std::size_t c = 0; c < row.size(); ++c) {
@@ -137,7 +138,11 @@ void write_json(const ResultTable& table, std::ostream& out) {
     }
     rows.push_back(std::move(object));
   }
-  out << rows.dump(2) << "\n";
+  return rows;
+}
+
+void write_json(const ResultTable& table, std::ostream& out) {
+  out << nlohmann::ordered_json(json_rows(table)).dump(2) << "\n";
 }
 
 void write_table(const ResultTable& table, std::ostream& out) {
@@ -271,9 +276,10 @@ const std::vector<std::string>& query_views() {
   return kViews;
 }
 
-void run_query(const std::filesystem::path& catalog_path, std::string_view view,
-               std::string_view where, QueryFormat format, std::ostream& out,
-               const QueryLimits& limits) {
+namespace {
+
+ResultTable query_table(const std::filesystem::path& catalog_path, std::string_view view,
+                        std::string_view where, const QueryLimits& limits) {
   if (limits.time_limit.count() <= 0) {
     throw InvalidArgumentError("query time limit = " + std::to_string(limits.time_limit.count()) +
                                " ms: must be > 0");
@@ -292,7 +298,21 @@ void run_query(const std::filesystem::path& catalog_path, std::string_view view,
   sqlite::Connection connection(catalog_path, SQLITE_OPEN_READONLY, sqlite::RetryPolicy{});
   schema::inspect(connection);
   connection.exec("PRAGMA query_only = ON");
-  const ResultTable table = select_rows(connection, view, where, limits);
+  return select_rows(connection, view, where, limits);
+}
+
+}  // namespace
+
+std::vector<nlohmann::ordered_json> query_rows(const std::filesystem::path& catalog_path,
+                                               std::string_view view, std::string_view where,
+                                               const QueryLimits& limits) {
+  return json_rows(query_table(catalog_path, view, where, limits));
+}
+
+void run_query(const std::filesystem::path& catalog_path, std::string_view view,
+               std::string_view where, QueryFormat format, std::ostream& out,
+               const QueryLimits& limits) {
+  const ResultTable table = query_table(catalog_path, view, where, limits);
   switch (format) {
     case QueryFormat::kCsv:
       write_csv(table, out);

@@ -1,6 +1,8 @@
 // The read-only query behind `chuteflow query VIEW [--where EXPR] [--format csv|json|table]`.
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include <chrono>
 #include <filesystem>
 #include <ostream>
@@ -33,5 +35,11 @@ struct QueryLimits {
 void run_query(const std::filesystem::path& catalog_path, std::string_view view,
                std::string_view where, QueryFormat format, std::ostream& out,
                const QueryLimits& limits = {});
+
+/// The same rows as objects (column -> value, NULL as null), in the view's column order; the
+/// same checks and errors as run_query.
+std::vector<nlohmann::ordered_json> query_rows(const std::filesystem::path& catalog_path,
+                                               std::string_view view, std::string_view where,
+                                               const QueryLimits& limits = {});
 
 }  // namespace chuteflow::db

@@ -14,7 +14,7 @@ add_library(chuteflow_pipeline STATIC
   slurm_executor.cpp
   stage_cli.cpp
   resolve.cpp
-  stage_kind.cpp
+  stage_registry.cpp
   stage_request.cpp
   state_export.cpp
   workflow.cpp

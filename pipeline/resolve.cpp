@@ -1,5 +1,7 @@
 #include "pipeline/resolve.h"
 
+#include "pipeline/stage_registry.h"
+
 #include <algorithm>
 
 namespace chuteflow::pipeline {
@@ -24,10 +26,10 @@ std::string short_hash(const std::string& hash) {
   return hash.substr(0, 12) + "…";
 }
 
-Resolver::Resolver(const CatalogStack& catalogs, ConfigCanonicalizer canonicalize,
+Resolver::Resolver(const CatalogStack& catalogs, ConfigParser parse_config,
                    RunSelector select_runs, std::string engine_version)
     : catalogs_(catalogs),
-      canonicalize_(std::move(canonicalize)),
+      parse_config_(std::move(parse_config)),
       select_runs_(std::move(select_runs)),
       engine_version_(std::move(engine_version)) {}
 
@@ -53,24 +55,28 @@ std::vector<std::string> contribution(const FoundExecution& input) {
 
 }  // namespace
 
-// A fit (and the report) takes every run that has an outcome and leaves out the blocked ones;
-// a sample also takes an unstable flow (to record the angle as `unstable` in the bulk view);
-// the other stages need a `done` input.
 bool input_usable(StageKind consumer, db::Status status) {
-  if (consumer == StageKind::fit || consumer == StageKind::report) return has_result(status);
-  if (consumer == StageKind::sample && status == db::Status::kUnstable) return true;
+  switch (declaration_of(consumer).input_policy) {
+    case InputPolicy::kGathered:
+      return has_result(status);
+    case InputPolicy::kDoneOrUnstable:
+      return status == db::Status::kDone || status == db::Status::kUnstable;
+    case InputPolicy::kDone:
+      break;
+  }
   return status == db::Status::kDone;
 }
 
 Resolution Resolver::compute(const StageRequest& request) {
   Resolution resolution;
+  const StageDeclaration& stage = declaration_of(request.stage);
+  const bool gathers = stage.input_policy == InputPolicy::kGathered;
   std::vector<InputExecution> candidates;
   for (const auto& [role, requests] : request.inputs) {
     for (const StageRequest& input : requests) {
       const Resolution& upstream = resolve(input);
       const bool has_outcome = upstream.state == ResolutionState::kUpToDate ||
                                upstream.state == ResolutionState::kRecorded;
-      const bool gathers = request.stage == StageKind::fit || request.stage == StageKind::report;
       if (upstream.state == ResolutionState::kBlocked && gathers) continue;  // left out
       if (!has_outcome) {
         const bool blocked = upstream.state == ResolutionState::kBlocked;
@@ -91,7 +97,7 @@ Resolution Resolver::compute(const StageRequest& request) {
     }
   }
 
-  if (request.stage == StageKind::fit) {
+  if (stage.selects_runs) {
     // Each run's bulk row lives in the catalog that holds the run.
     const std::string where = request.config.value("where", "");
     std::map<const db::Catalog*, std::vector<db::ExecutionId>> by_catalog;
@@ -116,8 +122,10 @@ Resolution Resolver::compute(const StageRequest& request) {
     resolution.inputs = std::move(candidates);
   }
 
-  resolution.key.stage = std::string(stage_name(request.stage));
-  resolution.key.config = canonicalize_(request.stage, request.config);
+  ParsedConfig parsed = parse_config_(request.stage, request.config);
+  resolution.key.stage = std::string(stage.name);
+  resolution.key.config = std::move(parsed.canonical);
+  resolution.config = std::move(parsed.typed);
   resolution.key.engine_version = engine_version_;
   for (const InputExecution& input : resolution.inputs) {
     for (std::string& hash : contribution(input.found)) {

@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <any>
 #include <functional>
 #include <map>
 #include <optional>
@@ -23,9 +24,16 @@
 
 namespace chuteflow::pipeline {
 
-/// Turns a stage's config into the canonical form that is hashed (validated, defaults filled,
-/// settings that do not change results removed). Throws on invalid configs.
-using ConfigCanonicalizer = std::function<nlohmann::json(StageKind, const nlohmann::json&)>;
+/// A stage's config as parsed once, at the boundary: the stage's typed config (its type is the
+/// registry's business: pipeline/stages/stage_configs.h) and the canonical form that is hashed
+/// (validated, defaults filled, settings that do not change results removed).
+struct ParsedConfig {
+  std::any typed;
+  nlohmann::json canonical;
+};
+
+/// Parses a stage's config; throws on invalid configs (the registry's parse_stage_config).
+using ConfigParser = std::function<ParsedConfig(StageKind, const nlohmann::json&)>;
 
 /// Picks, among the finished sampled runs, those a fit's `where` filter selects.
 using RunSelector = std::function<std::vector<db::ExecutionId>(
@@ -49,6 +57,7 @@ struct InputExecution {
 struct Resolution {
   ResolutionState state = ResolutionState::kToRun;
   db::ExecutionKey key;  // complete unless kWaiting / kBlocked
+  std::any config;       // the typed config (ParsedConfig::typed), set with the key
   std::string key_hash;
   std::optional<FoundExecution> existing;  // the execution found under key_hash, if any
   std::vector<InputExecution> inputs;      // the input executions (fit: the selected runs)
@@ -57,7 +66,7 @@ struct Resolution {
 
 class Resolver {
  public:
-  Resolver(const CatalogStack& catalogs, ConfigCanonicalizer canonicalize, RunSelector select_runs,
+  Resolver(const CatalogStack& catalogs, ConfigParser parse_config, RunSelector select_runs,
            std::string engine_version);
 
   /// Memoized by the request's JSON.
@@ -68,14 +77,15 @@ class Resolver {
   std::string why_not_in_catalog(const db::ExecutionKey& key, const std::string& key_hash) const;
 
   const CatalogStack& catalogs_;
-  ConfigCanonicalizer canonicalize_;
+  ConfigParser parse_config_;
   RunSelector select_runs_;
   std::string engine_version_;
   std::map<std::string, Resolution> memo_;
 };
 
-/// Whether a stage can take an input execution that ended with `status`: a fit and the report
-/// take any recorded outcome, a sample also an unstable flow, every other stage only `done`.
+/// Whether a stage can take an input execution that ended with `status` (its InputPolicy): a
+/// fit and the report take any recorded outcome, a sample also an unstable flow, every other
+/// stage only `done`.
 bool input_usable(StageKind consumer, db::Status status);
 
 /// The first 12 hex digits of a key hash, for messages.

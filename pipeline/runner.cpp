@@ -1,6 +1,7 @@
 #include "pipeline/runner.h"
 
 #include "pipeline/errors.h"
+#include "pipeline/stage_registry.h"
 
 #include "db/canonical_json.h"
 
@@ -99,11 +100,11 @@ Invocation make_invocation(const InvocationSettings& settings, const StageReques
   invocation.name = request.title();
   invocation.threads = settings.threads;
   invocation.log = log_file(settings, request);
-  if (request.stage == StageKind::report) {
-    invocation.argv = {(settings.bin_dir / "chuteflow").string(), "report"};
-  } else {
-    invocation.argv = {(settings.bin_dir / stage_name(request.stage)).string()};
-  }
+  // "settle", or "chuteflow report": the executable, then its subcommand.
+  const std::string_view command = declaration_of(request.stage).command;
+  const std::size_t space = command.find(' ');
+  invocation.argv = {(settings.bin_dir / command.substr(0, space)).string()};
+  if (space != std::string_view::npos) invocation.argv.emplace_back(command.substr(space + 1));
   invocation.argv.insert(
       invocation.argv.end(),
       {"--request", request_file(settings, request).string(), "--catalog",
@@ -135,7 +136,7 @@ void print_plan(std::ostream& out, const Plan& plan, const std::vector<Resolutio
         << "\n";
     if (must_run(resolutions[i].state)) {
       ++to_run;
-      if (runs_simulation(request.stage)) ++simulations;
+      if (declaration_of(request.stage).runs_simulation) ++simulations;
     }
   }
   if (to_run == 0) {
@@ -151,11 +152,14 @@ void print_plan(std::ostream& out, const Plan& plan, const std::vector<Resolutio
 
 namespace {
 
-// On a cluster, fit, predict and report read their inputs from the main catalog, so they are
-// submitted only once their inputs' shards have been merged.
+// On a cluster, a stage that reads its inputs from the main catalog is submitted only once its
+// inputs' shards have been merged.
 bool waits_for_merge(const InvocationSettings& settings, StageKind stage) {
-  return settings.shards &&
-         (stage == StageKind::fit || stage == StageKind::predict || stage == StageKind::report);
+  return settings.shards && declaration_of(stage).merge_policy == MergePolicy::kAfterMerge;
+}
+
+bool runs_after_failed_inputs(StageKind stage) {
+  return declaration_of(stage).runs_after_failed_inputs;
 }
 
 }  // namespace
@@ -182,8 +186,8 @@ RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions
       if (it == job_of_node.end()) return false;
       if (after_merge && !dry_run) {
         const JobState state = summary.nodes[dep].job_state;
-        const bool report = node.request.stage == StageKind::report;
-        if (report ? !is_final(state) : !has_recorded_result(state)) return false;
+        const bool tolerant = runs_after_failed_inputs(node.request.stage);
+        if (tolerant ? !is_final(state) : !has_recorded_result(state)) return false;
         continue;  // merged already: read from the main catalog
       }
       after.push_back(it->second);
@@ -193,7 +197,7 @@ RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions
     Invocation invocation = make_invocation(settings, node.request, upstream);
     invocation.after = after;
     // The report shows whatever finished; a failed input does not cancel it.
-    invocation.after_any = node.request.stage == StageKind::report;
+    invocation.after_any = runs_after_failed_inputs(node.request.stage);
     if (dry_run) {
       for (const std::string& line : executor.describe(invocation, after_names)) {
         out << "  " << line << (after_merge ? "    # submitted once its inputs are merged" : "")
@@ -229,7 +233,7 @@ RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions
   for (std::size_t i = 0; i < plan.nodes.size(); ++i) {
     if (!must_run(resolutions[i].state)) continue;
     ++summary.submitted;
-    if (runs_simulation(plan.nodes[i].request.stage)) ++summary.simulations;
+    if (declaration_of(plan.nodes[i].request.stage).runs_simulation) ++summary.simulations;
     if (!try_submit(i)) held.push_back(i);
   }
   if (dry_run) return summary;
@@ -242,7 +246,7 @@ RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions
   auto skip_downstream_of_unstable = [&](std::size_t unstable) {
     for (std::size_t j = unstable + 1; j < plan.nodes.size(); ++j) {
       const PlanNode& node = plan.nodes[j];
-      if (node.request.stage == StageKind::report || skipped.contains(j)) continue;
+      if (runs_after_failed_inputs(node.request.stage) || skipped.contains(j)) continue;
       std::string why;
       bool direct = false;
       for (std::size_t dep : node.deps) {
@@ -285,7 +289,7 @@ RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions
       bool dead = false;
       for (std::size_t dep : plan.nodes[*it].deps) {
         const JobState state = summary.nodes[dep].job_state;
-        const bool never = plan.nodes[*it].request.stage != StageKind::report &&
+        const bool never = !runs_after_failed_inputs(plan.nodes[*it].request.stage) &&
                            summary.nodes[dep].submitted && is_final(state) &&
                            !has_recorded_result(state);
         dead = dead || never;

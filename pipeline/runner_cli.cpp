@@ -7,6 +7,7 @@
 #include "pipeline/shard_merge.h"
 #include "pipeline/slurm_executor.h"
 #include "pipeline/stage_cli.h"
+#include "pipeline/stage_registry.h"
 #include "pipeline/state_export.h"
 #include "pipeline/stages/report_stage.h"
 #include "pipeline/stages/stage_configs.h"
@@ -101,7 +102,7 @@ int report_unstable(const Plan& plan, Resolver& resolver) {
   int count = 0;
   for (const PlanNode& node : plan.nodes) {
     const Resolution& resolution = resolver.resolve(node.request);
-    if (!runs_simulation(node.request.stage) || !resolution.existing ||
+    if (!declaration_of(node.request.stage).runs_simulation || !resolution.existing ||
         resolution.existing->execution.status != db::Status::kUnstable) {
       continue;
     }

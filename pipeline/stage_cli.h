@@ -10,7 +10,7 @@
 // them.
 #pragma once
 
-#include "pipeline/stage_kind.h"
+#include <string_view>
 
 namespace chuteflow::pipeline {
 
@@ -20,6 +20,7 @@ inline constexpr int kExitBadInput = 2;
 inline constexpr int kExitBlocked = 3;
 inline constexpr int kExitUnstable = 4;
 
-int stage_main(StageKind stage, int argc, char** argv);
+/// The main of the stage executable `name` (a registry name with options of its own).
+int stage_main(std::string_view name, int argc, char** argv);
 
 }  // namespace chuteflow::pipeline

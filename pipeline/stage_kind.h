@@ -1,7 +1,7 @@
-// The stages a workflow is made of, and the names the catalog and the command lines use for them.
+// The stages a workflow is made of. What each stage is (its name, input role, config, options,
+// body, policies) is declared once, in the registry (pipeline/stage_registry.h).
 #pragma once
 
-#include <array>
 #include <optional>
 #include <string_view>
 
@@ -9,15 +9,8 @@ namespace chuteflow::pipeline {
 
 enum class StageKind { settle, flow, sample, fit, predict, report };
 
-inline constexpr std::array<StageKind, 6> kAllStages = {
-    StageKind::settle, StageKind::flow,    StageKind::sample,
-    StageKind::fit,    StageKind::predict, StageKind::report};
-
 /// The registry name ("settle", "flow", ...), also the stage executable's name.
 std::string_view stage_name(StageKind stage);
 std::optional<StageKind> parse_stage(std::string_view name);
-
-/// True for the stages that run a simulation (and so cost CPU time worth reporting).
-bool runs_simulation(StageKind stage);
 
 }  // namespace chuteflow::pipeline

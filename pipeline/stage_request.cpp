@@ -2,23 +2,15 @@
 
 #include "pipeline/errors.h"
 #include "pipeline/json_fields.h"
+#include "pipeline/stage_registry.h"
 
 namespace chuteflow::pipeline {
 
-std::string_view input_role(StageKind stage) {
-  switch (stage) {
-    case StageKind::flow:
-      return "settled";
-    case StageKind::sample:
-      return "flow";
-    case StageKind::fit:
-      return "runs";
-    case StageKind::predict:
-      return "laws";
-    default:
-      return "";
-  }
-}
+namespace {
+
+std::string input_role(StageKind stage) { return std::string(declaration_of(stage).input_role); }
+
+}  // namespace
 
 nlohmann::json StageRequest::to_json() const {
   nlohmann::json inputs_json = nlohmann::json::object();
@@ -32,14 +24,13 @@ nlohmann::json StageRequest::to_json() const {
 }
 
 std::vector<StageRequest>& StageRequest::upstream() {
-  return inputs[std::string(input_role(stage))];
+  return inputs[input_role(stage)];
 }
 
 const std::vector<StageRequest>& StageRequest::upstream() const {
-  const auto it = inputs.find(std::string(input_role(stage)));
+  const auto it = inputs.find(input_role(stage));
   if (it == inputs.end()) {
-    throw InputError(title() + ": the request has no '" + std::string(input_role(stage)) +
-                     "' inputs");
+    throw InputError(title() + ": the request has no '" + input_role(stage) + "' inputs");
   }
   return it->second;
 }

@@ -20,12 +20,8 @@
 
 namespace chuteflow::pipeline {
 
-/// The role a stage's inputs are named by in its request: "settled" (flow), "flow" (sample),
-/// "runs" (fit), "laws" (predict); empty for settle and report, which take none by role.
-std::string_view input_role(StageKind stage);
-
 struct StageRequest {
-  StageKind stage = StageKind::settle;
+  StageKind stage{};  // value-initialized: the first stage, settle
   std::string label;  // human-readable, not part of the identity
   nlohmann::json config = nlohmann::json::object();
   std::map<std::string, std::vector<StageRequest>> inputs;
@@ -37,7 +33,8 @@ struct StageRequest {
   /// "flow theta_deg=26"
   std::string title() const;
 
-  /// The requests under this stage's input role (input_role(stage)); the const form throws
+  /// The requests under this stage's input role (the registry's input_role: "settled" for a
+  /// flow, "flow" for a sample, "runs" for a fit, "laws" for a predict); the const form throws
   /// InputError when the request has none.
   std::vector<StageRequest>& upstream();
   const std::vector<StageRequest>& upstream() const;

@@ -2,5 +2,5 @@
 #include "pipeline/stage_cli.h"
 
 int main(int argc, char** argv) {
-  return chuteflow::pipeline::stage_main(chuteflow::pipeline::StageKind::flow, argc, argv);
+  return chuteflow::pipeline::stage_main("flow", argc, argv);
 }

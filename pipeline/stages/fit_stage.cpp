@@ -3,10 +3,15 @@
 // included) is the artifact "fit_result"; the catalog's fit rows hold laws, parameters and
 // statistics.
 #include "pipeline/errors.h"
-#include "pipeline/stages/stage_runner.h"
+#include "pipeline/stage_flags.h"
+#include "pipeline/stages/stage_configs.h"
+#include "pipeline/stages/stages.h"
 
 #include "fit/fit.h"
 
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
 #include <cmath>
 
 namespace chuteflow::pipeline {
@@ -51,18 +56,46 @@ db::FitResult to_catalog(const fit::FitResult& result, const std::vector<db::Exe
 
 }  // namespace
 
+void fit_options(CLI::App& app, StageFlags& flags) {
+  app.add_option("--where", flags.where, "SQL filter over the bulk view, e.g. \"theta_deg <= 38\"");
+  app.add_option("--model", flags.model, "friction law: mk or jfp")
+      ->check(CLI::IsMember({"mk", "jfp"}));
+  app.add_option("--config", flags.config_file, "fit JSON {\"options\": {...}} (fit/fit.h)");
+}
+
+void fit_request(const StageDeclaration& self, const StageFlags& flags,
+                 const CatalogStack& catalogs, StageRequest& request) {
+  request.config["where"] = flags.where;
+  request.config["model"] = flags.model;
+  if (!request.config.contains("options")) request.config["options"] = nlohmann::json::object();
+  db::ExecutionFilter filter;
+  filter.stage = std::string(stage_name(*self.upstream));
+  filter.statuses = {db::Status::kDone};
+  for (const db::Catalog* catalog : catalogs.all()) {
+    for (const db::Execution& execution : catalog->executions(filter)) {
+      request.upstream().push_back(request_of(catalogs, {catalog, execution}));
+    }
+  }
+}
+
+void check_fit_inputs(const StageRequest& request, const Resolution& resolution) {
+  const bool any = std::any_of(resolution.inputs.begin(), resolution.inputs.end(),
+                               [](const InputExecution& input) { return feeds_fit(input.found); });
+  if (!any) {
+    throw InputError(request.title() + ": no steady sampled run matches where \"" +
+                     std::any_cast<const FitStageConfig&>(resolution.config).where + "\" (" +
+                     std::to_string(resolution.inputs.size()) + " runs selected)");
+  }
+}
+
 db::StageOutputs fit_stage(const StageWork& work) {
-  const nlohmann::json& config = work.resolution.key.config;
-  const fit::FitOptions options = config.at("options").get<fit::FitOptions>();
+  const FitStageConfig& config = work.config<FitStageConfig>();
   std::vector<fit::RheologyPoint> points;
   std::vector<db::ExecutionId> runs;
   for (const InputExecution& input : work.resolution.inputs) {
+    // Non-steady runs have a bulk row (their verdict) but no rheology: never a fit point.
+    if (!feeds_fit(input.found)) continue;
     const std::optional<db::BulkResult> bulk = input.found.catalog->bulk(input.found.execution.id);
-    // Non-steady runs have a bulk row (their verdict) but no rheology: never a fit point. An
-    // empty verdict is a row written before schema 3, when only steady runs had rows.
-    const bool steady = bulk && input.found.execution.status == db::Status::kDone &&
-                        (bulk->verdict.empty() || bulk->verdict == "steady");
-    if (!steady) continue;
     fit::RheologyPoint point;
     point.inertial = bulk->inertial_number.value;
     point.inertial_err = bulk->inertial_number.err;
@@ -80,18 +113,14 @@ db::StageOutputs fit_stage(const StageWork& work) {
     points.push_back(point);
     runs.push_back(input.found.execution.id);
   }
-  if (points.empty()) {
-    throw InputError(work.request.title() + ": no steady sampled run matches where \"" +
-                     config.value("where", "") + "\"");
-  }
   work.context.log << work.request.title() << ": fitting " << points.size()
                    << " runs from the catalog (no simulation runs)\n";
-  const fit::FitResult result = fit::fit_points(points, options);
+  const fit::FitResult result = fit::fit_points(points, config.options);
   const std::string text = nlohmann::json(result).dump();
   db::StageOutputs outputs;
   outputs.artifacts.push_back(
       {"fit_result", store_text_artifact(work.context.catalogs.primary(), "fit_result", text)});
-  outputs.fit = to_catalog(result, runs, config.at("options"));
+  outputs.fit = to_catalog(result, runs, work.resolution.key.config.at("options"));
   if (!result.solution_usable) outputs.message = "Ceres: " + result.termination;
   return outputs;
 }

@@ -9,15 +9,17 @@
 #include "pipeline/progress.h"
 #include "pipeline/report/vtk_writer.h"
 #include "pipeline/sample/profile_codec.h"
+#include "pipeline/stage_flags.h"
 #include "pipeline/stages/flow_checkpoint.h"
 #include "pipeline/stages/stage_configs.h"
-#include "pipeline/stages/stage_runner.h"
+#include "pipeline/stages/stages.h"
 
 #include "dem/drivers/flow.h"
 #include "dem/errors.h"
 #include "dem/measure/profile_kernel.h"
 #include "dem/serialization.h"
 
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include <chrono>
@@ -51,21 +53,13 @@ db::TimeSeries to_time_series(const std::vector<dem::TimeSeriesSample>& samples)
   return series;
 }
 
-double settled_scalar(const FoundExecution& settled, const std::string& name) {
-  for (const db::NamedValue& value : settled.catalog->scalars(settled.execution.id)) {
-    if (value.name == name) return value.measured.value;
-  }
-  return std::nan("");
-}
-
 /// The stop rule of "target_error_I", with the sample stage's default rules and the settled bed,
 /// so that a later `sample` with the default config finds the same steady window.
 accuracy::ConvergenceMonitor stop_monitor(const StopSettings& stop, const FoundExecution& settled) {
   sample::SampleConfig config;
-  const double height = settled_scalar(settled, "layer_height");
-  const double phi = settled_scalar(settled, "bulk_solids_fraction");
-  config.settled_height = height > 0.0 ? height : std::nan("");
-  config.settled_phi = phi > 0.0 && phi < 1.0 ? phi : std::nan("");
+  const SettledBed bed = settled_bed(settled);
+  config.settled_height = bed.height;
+  config.settled_phi = bed.phi;
   accuracy::ConvergenceTarget target;
   target.relative_error = stop.target_error_I;
   return accuracy::ConvergenceMonitor(target, config);
@@ -114,12 +108,31 @@ std::optional<std::pair<dem::State, FlowRecord>> resume(db::Catalog& catalog,
 
 }  // namespace
 
+void flow_options(CLI::App& app, StageFlags& flags) {
+  app.add_option("--settled", flags.settled, "the settle execution: id or key hash");
+  app.add_option("--config", flags.config_file, "flow JSON (dem/scene.h FlowConfig)");
+  app.add_option("--theta", flags.theta_deg, "inclination in degrees (overrides the config)");
+  app.add_option("--duration", flags.duration, "simulated time in sqrt(d/g)");
+  app.add_option("--checkpoint-interval", flags.checkpoint_interval,
+                 "simulated time between checkpoints");
+}
+
+void flow_request(const StageDeclaration& self, const StageFlags& flags,
+                  const CatalogStack& catalogs, StageRequest& request) {
+  if (flags.theta_deg) request.config["theta_deg"] = *flags.theta_deg;
+  if (flags.duration) request.config["duration"] = *flags.duration;
+  if (flags.checkpoint_interval) request.config["checkpoint_interval"] = *flags.checkpoint_interval;
+  request.upstream() = {
+      request_of(catalogs, require_input(self, catalogs, flags.settled, "--settled"))};
+}
+
 db::StageOutputs flow_stage(const StageWork& work) {
-  dem::FlowConfig config = dem::FlowConfig::from_json(engine_flow_config(work.request.config));
+  const FlowStageConfig& stage_config = work.config<FlowStageConfig>();
+  dem::FlowConfig config = stage_config.engine;
   config.threads = work.context.threads;
-  const MeasureSettings measure = MeasureSettings::from_json(work.request.config);
-  const VtkSettings vtk = VtkSettings::from_json(work.request.config);
-  const StopSettings stop = StopSettings::from_json(work.request.config);
+  const MeasureSettings& measure = stage_config.measure;
+  const VtkSettings& vtk = stage_config.vtk;
+  const StopSettings& stop = stage_config.stop;
   if (vtk.interval > 0.0) {
     // Snapshot times are whole steps, round(interval / dt) apart, so the k-th one lies up to
     // k dt / 2 after k interval: half an interval of slack keeps the one at `end`.

@@ -2,12 +2,16 @@
 // ("patro2024"): I, phi, H and mu. Reads only the catalog. The fit/ JSON form of the prediction
 // is the artifact "prediction".
 #include "pipeline/errors.h"
-#include "pipeline/stages/stage_runner.h"
+#include "pipeline/stage_flags.h"
+#include "pipeline/stages/stage_configs.h"
+#include "pipeline/stages/stages.h"
 
 #include "fit/errors.h"
 #include "fit/fit.h"
 #include "fit/predict.h"
 #include "fit/rheology.h"
+
+#include <CLI/CLI.hpp>
 
 #include <limits>
 #include <string>
@@ -27,12 +31,32 @@ db::Prediction unanswered_row(double theta_deg) {
 
 }  // namespace
 
+void predict_options(CLI::App& app, StageFlags& flags) {
+  app.add_option("--laws", flags.laws, "patro2024, or the execution id of a fit");
+  app.add_option("--theta", flags.theta_deg, "inclination in degrees");
+  app.add_option("--settled-height", flags.settled_height, "settled layer height H_min in d");
+}
+
+void predict_request(const StageDeclaration& self, const StageFlags& flags,
+                     const CatalogStack& catalogs, StageRequest& request) {
+  if (!flags.theta_deg) throw InputError("--theta is required");
+  request.config["laws"] = flags.laws;
+  request.config["theta_deg"] = *flags.theta_deg;
+  request.config["options"] = nlohmann::json::object();
+  if (flags.settled_height) request.config["options"]["settled_height"] = *flags.settled_height;
+  if (flags.laws != "patro2024") {
+    const FoundExecution fitted = require_input(self, catalogs, flags.laws, "--laws");
+    request.upstream() = {request_of(catalogs, fitted)};
+    request.config["laws"] = "fit execution " + std::to_string(fitted.execution.id.value);
+  }
+}
+
 db::StageOutputs predict_stage(const StageWork& work) {
-  const nlohmann::json& config = work.resolution.key.config;
+  const PredictStageConfig& config = work.config<PredictStageConfig>();
   fit::Rheology rheology;
   std::optional<db::FitId> fit_id;
   if (work.resolution.inputs.empty()) {
-    rheology = fit::builtin_rheology(config.at("laws").get<std::string>());
+    rheology = fit::builtin_rheology(config.laws);
   } else {
     const FoundExecution& fitted = work.resolution.inputs.at(0).found;
     const std::vector<std::byte> bytes = read_input_artifact(fitted, "fit_result");
@@ -43,8 +67,8 @@ db::StageOutputs predict_stage(const StageWork& work) {
     } catch (const fit::UnidentifiableError& error) {
       // A result, not a failure: these data do not determine the laws well enough to predict.
       // The artifact says so in the prediction's place, so `predict --json` has it to print.
-      db::Prediction row = unanswered_row(config.at("theta_deg").get<double>());
-      row.inputs = {{"laws", config.at("laws")}};
+      db::Prediction row = unanswered_row(config.theta_deg);
+      row.inputs = {{"laws", config.laws}};
       row.outcome = "unidentifiable laws";
       row.fit = fit_id;
       const std::string text = nlohmann::json{
@@ -60,16 +84,15 @@ db::StageOutputs predict_stage(const StageWork& work) {
     }
   }
   fit::Scene scene;
-  scene.theta_deg = config.at("theta_deg").get<double>();
-  const nlohmann::json& options = config.at("options");
-  scene.h_min = options.value("settled_height", 20.0);
-  scene.v_slip = options.value("slip_velocity", 0.0);
+  scene.theta_deg = config.theta_deg;
+  scene.h_min = config.settled_height;
+  scene.v_slip = config.slip_velocity;
   const fit::BulkPrediction prediction = fit::predict_bulk(rheology, scene);
   const nlohmann::json document = fit::prediction_to_json(prediction);
   const std::string text = document.dump();
 
   db::Prediction row = unanswered_row(scene.theta_deg);
-  row.inputs = {{"laws", config.at("laws")}, {"settled_height", scene.h_min}};
+  row.inputs = {{"laws", config.laws}, {"settled_height", scene.h_min}};
   row.outcome = std::string(fit::status_text(prediction.solution.status));
   if (prediction.state) {
     row.inertial_number = prediction.state->inertial;

@@ -5,9 +5,12 @@
 #include "pipeline/errors.h"
 #include "pipeline/sample/analyze.h"
 #include "pipeline/sample/profile_codec.h"
-#include "pipeline/stages/stage_runner.h"
+#include "pipeline/stage_flags.h"
+#include "pipeline/stages/stages.h"
 
 #include "dem/scene.h"
+
+#include <CLI/CLI.hpp>
 
 #include <cmath>
 #include <cstring>
@@ -32,13 +35,6 @@ sample::TimeSeries read_series(const FoundExecution& flow) {
     if (column.name == "max_overlap") series.max_overlap = column.values;
   }
   return series;
-}
-
-double scalar_of(const FoundExecution& execution, const std::string& name) {
-  for (const db::NamedValue& value : execution.catalog->scalars(execution.execution.id)) {
-    if (value.name == name) return value.measured.value;
-  }
-  return std::nan("");
 }
 
 db::Measured measured(const sample::Estimate& estimate) {
@@ -134,8 +130,18 @@ db::TimeSeries h_bulk_series(const sample::SampledSeries& series) {
 
 }  // namespace
 
+void sample_options(CLI::App& app, StageFlags& flags) {
+  app.add_option("--flow", flags.flow, "the flow execution: id or key hash");
+  app.add_option("--config", flags.config_file, "sample JSON (pipeline/sample/sample_config.h)");
+}
+
+void sample_request(const StageDeclaration& self, const StageFlags& flags,
+                    const CatalogStack& catalogs, StageRequest& request) {
+  request.upstream() = {request_of(catalogs, require_input(self, catalogs, flags.flow, "--flow"))};
+}
+
 db::StageOutputs sample_stage(const StageWork& work) {
-  sample::SampleConfig config = work.request.config.get<sample::SampleConfig>();
+  sample::SampleConfig config = work.config<sample::SampleConfig>();
   const FoundExecution& flow = work.resolution.inputs.at(0).found;
 
   // The settled bed this flow started from: its height and bulk phi give h_bulk.
@@ -143,11 +149,10 @@ db::StageOutputs sample_stage(const StageWork& work) {
   const StageRequest& settle_request = flow_request.upstream().at(0);
   const Resolution& settled = work.resolver.resolve(settle_request);
   if (!settled.existing) throw InputError(work.request.title() + ": settled bed not found");
-  // A bed too thin for a bulk slab reports phi = 0: h_bulk is then unknown, not wrong.
-  const double height = scalar_of(*settled.existing, "layer_height");
-  const double phi = scalar_of(*settled.existing, "bulk_solids_fraction");
-  config.settled_height = height > 0.0 ? height : std::nan("");
-  config.settled_phi = phi > 0.0 && phi < 1.0 ? phi : std::nan("");
+  // Where the bed's height or phi is unknown, h_bulk is unknown, not wrong.
+  const SettledBed bed = settled_bed(*settled.existing);
+  config.settled_height = bed.height;
+  config.settled_phi = bed.phi;
   config.validate();
   const dem::SceneConfig scene =
       dem::SceneConfig::from_json(settled.existing->execution.key.config);

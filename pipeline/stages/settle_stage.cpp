@@ -1,20 +1,33 @@
 // settle: insert the scene's particles and let them come to rest; the settled state is the
 // artifact "settled_state", the layer height and bulk solids fraction are scalars.
 #include "pipeline/accuracy/overlap_check.h"
+#include "pipeline/errors.h"
 #include "pipeline/progress.h"
-#include "pipeline/stages/stage_runner.h"
+#include "pipeline/stage_flags.h"
+#include "pipeline/stages/stages.h"
 
 #include "dem/drivers/settle.h"
 #include "dem/errors.h"
 #include "dem/serialization.h"
 #include "dem/time_step.h"
 
+#include <CLI/CLI.hpp>
+
 #include <chrono>
 
 namespace chuteflow::pipeline {
 
+void settle_options(CLI::App& app, StageFlags& flags) {
+  app.add_option("--config", flags.config_file, "scene JSON (dem/scene.h)");
+}
+
+void settle_request(const StageDeclaration&, const StageFlags& flags, const CatalogStack&,
+                    StageRequest&) {
+  if (flags.config_file.empty()) throw InputError("--config scene.json is required");
+}
+
 db::StageOutputs settle_stage(const StageWork& work) {
-  const dem::SceneConfig scene = dem::SceneConfig::from_json(work.request.config);
+  const dem::SceneConfig& scene = work.config<dem::SceneConfig>();
   dem::SettleOptions options;
   options.threads = work.context.threads;
   options.validate();

@@ -3,7 +3,9 @@
 #include "pipeline/errors.h"
 #include "pipeline/json_fields.h"
 #include "pipeline/sample/sample_config.h"
+#include "pipeline/stage_registry.h"
 #include "pipeline/stages/report_stage.h"
+#include "pipeline/stages/stage_runner.h"
 
 #include "db/query.h"
 #include "dem/scene.h"
@@ -12,7 +14,6 @@
 
 #include <algorithm>
 #include <set>
-#include <sstream>
 
 namespace chuteflow::pipeline {
 namespace {
@@ -80,91 +81,107 @@ StopSettings StopSettings::from_json(const nlohmann::json& config) {
   return settings;
 }
 
+namespace {
+
+/// The engine's FlowConfig part of a flow request (the stage's own keys removed).
 nlohmann::json engine_flow_config(const nlohmann::json& config) {
   nlohmann::json engine = config;
   for (const char* key : {"measure", "vtk", "target_error_I"}) engine.erase(key);
   return engine;
 }
 
-namespace {
-
-nlohmann::json canonical_flow(const nlohmann::json& config) {
-  nlohmann::json canonical = dem::FlowConfig::from_json(engine_flow_config(config)).to_json();
-  // Neither changes a result: the engine is bitwise identical for any thread count and a resumed
-  // run equals an uninterrupted one.
-  canonical.erase("threads");
-  canonical.erase("checkpoint_interval");
-  canonical["measure"] = MeasureSettings::from_json(config).to_json();
-  // Both change what the run records (snapshot files; where the flow ends). Absent when off, so
-  // the keys of runs made before they existed stay the same.
-  if (const VtkSettings vtk = VtkSettings::from_json(config); vtk.interval > 0.0) {
-    canonical["vtk"] = vtk.to_json();
-  }
-  if (const StopSettings stop = StopSettings::from_json(config); stop.target_error_I > 0.0) {
-    canonical["target_error_I"] = stop.target_error_I;
-  }
-  return canonical;
-}
-
-nlohmann::json canonical_fit(const nlohmann::json& config) {
-  return as_stage_input([&]() -> nlohmann::json {
-    JsonFields fields(config, "fit");
-    const std::string where = fields.string("where", "");
-    const std::string model = fields.required_string("model");
-    if (model != "mk" && model != "jfp") {
-      throw_field_error("fit.model", model, "must be \"mk\" or \"jfp\"");
-    }
-    fit::FitOptions options = fields.object("options").get<fit::FitOptions>();
-    options.laws.friction = model;
-    fields.reject_unknown();
-    return {{"where", where}, {"model", model}, {"options", options}};
-  });
-}
-
-nlohmann::json canonical_predict(const nlohmann::json& config) {
-  return as_stage_input([&]() -> nlohmann::json {
-    JsonFields fields(config, "predict");
-    const std::string laws = fields.required_string("laws");
-    const double theta = fields.number("theta_deg", 0.0, 1.0e-6, 89.999);
-    fields.required("theta_deg");
-    const nlohmann::json options = fields.object("options");
-    fields.reject_unknown();
-    return {{"laws", laws}, {"theta_deg", theta}, {"options", options}};
-  });
+template <class Config>
+ParsedConfig parsed(Config config, nlohmann::json canonical) {
+  return {std::move(config), std::move(canonical)};
 }
 
 }  // namespace
 
-nlohmann::json canonical_stage_config(StageKind stage, const nlohmann::json& config) {
-  switch (stage) {
-    case StageKind::settle:
-      return dem::SceneConfig::from_json(config).to_json();
-    case StageKind::flow:
-      return canonical_flow(config);
-    case StageKind::sample: {
-      const sample::SampleConfig parsed = config.get<sample::SampleConfig>();
-      parsed.validate();
-      return parsed;
+FlowStageConfig FlowStageConfig::from_json(const nlohmann::json& config) {
+  return {dem::FlowConfig::from_json(engine_flow_config(config)),
+          MeasureSettings::from_json(config), VtkSettings::from_json(config),
+          StopSettings::from_json(config)};
+}
+
+nlohmann::json FlowStageConfig::canonical_json() const {
+  nlohmann::json canonical = engine.to_json();
+  // Neither changes a result: the engine is bitwise identical for any thread count and a resumed
+  // run equals an uninterrupted one.
+  canonical.erase("threads");
+  canonical.erase("checkpoint_interval");
+  canonical["measure"] = measure.to_json();
+  // Both change what the run records (snapshot files; where the flow ends). Absent when off, so
+  // the keys of runs made before they existed stay the same.
+  if (vtk.interval > 0.0) canonical["vtk"] = vtk.to_json();
+  if (stop.target_error_I > 0.0) canonical["target_error_I"] = stop.target_error_I;
+  return canonical;
+}
+
+FitStageConfig FitStageConfig::from_json(const nlohmann::json& config) {
+  return as_stage_input([&] {
+    JsonFields fields(config, "fit");
+    FitStageConfig parsed;
+    parsed.where = fields.string("where", "");
+    parsed.model = fields.required_string("model");
+    if (parsed.model != "mk" && parsed.model != "jfp") {
+      throw_field_error("fit.model", parsed.model, "must be \"mk\" or \"jfp\"");
     }
-    case StageKind::fit:
-      return canonical_fit(config);
-    case StageKind::predict:
-      return canonical_predict(config);
-    case StageKind::report:
-      return canonical_report_config(config);
-  }
-  return config;
+    parsed.options = fields.object("options").get<fit::FitOptions>();
+    parsed.options.laws.friction = parsed.model;
+    fields.reject_unknown();
+    return parsed;
+  });
+}
+
+nlohmann::json FitStageConfig::canonical_json() const {
+  return {{"where", where}, {"model", model}, {"options", options}};
+}
+
+PredictStageConfig PredictStageConfig::from_json(const nlohmann::json& config) {
+  return as_stage_input([&] {
+    JsonFields fields(config, "predict");
+    PredictStageConfig parsed;
+    parsed.laws = fields.required_string("laws");
+    parsed.theta_deg = fields.number("theta_deg", 0.0, 1.0e-6, 89.999);
+    fields.required("theta_deg");
+    parsed.options = fields.object("options");
+    fields.reject_unknown();
+    JsonFields options(parsed.options, "predict.options");
+    parsed.settled_height = options.number("settled_height", parsed.settled_height, 1.0e-6, 1.0e6);
+    parsed.slip_velocity = options.number("slip_velocity", parsed.slip_velocity, -1.0e6, 1.0e6);
+    options.reject_unknown();
+    return parsed;
+  });
+}
+
+nlohmann::json PredictStageConfig::canonical_json() const {
+  return {{"laws", laws}, {"theta_deg", theta_deg}, {"options", options}};
+}
+
+ParsedConfig parse_settle_config(const nlohmann::json& config) {
+  dem::SceneConfig scene = dem::SceneConfig::from_json(config);
+  nlohmann::json canonical = scene.to_json();
+  return parsed(std::move(scene), std::move(canonical));
+}
+
+ParsedConfig parse_sample_config(const nlohmann::json& config) {
+  sample::SampleConfig sample = config.get<sample::SampleConfig>();
+  sample.validate();
+  nlohmann::json canonical = sample;
+  return parsed(std::move(sample), std::move(canonical));
+}
+
+ParsedConfig parse_report_config(const nlohmann::json& config) {
+  nlohmann::json canonical = canonical_report_config(config);
+  return parsed(canonical, canonical);
 }
 
 std::vector<db::ExecutionId> select_runs(const db::Catalog& catalog, const std::string& where,
                                          const std::vector<db::ExecutionId>& candidates) {
-  std::ostringstream rows;
-  db::run_query(catalog.path(), "bulk", where, db::QueryFormat::kJson, rows);
-  const nlohmann::json table = nlohmann::json::parse(rows.str());
   std::set<std::int64_t> matching;
-  for (const nlohmann::json& row : table) {
-    // Only steady rows carry rheology: the others (accelerating, arrested, ...) never feed a fit.
-    if (row.at("status") == "steady") matching.insert(row.at("run_id").get<std::int64_t>());
+  for (const nlohmann::ordered_json& row : db::query_rows(catalog.path(), "bulk", where)) {
+    // The view's status is feeds_fit's rule in SQL: only steady rows carry rheology.
+    if (row.at("status") == kSteadyVerdict) matching.insert(row.at("run_id").get<std::int64_t>());
   }
   std::vector<db::ExecutionId> selected;
   for (db::ExecutionId id : candidates) {
@@ -174,7 +191,7 @@ std::vector<db::ExecutionId> select_runs(const db::Catalog& catalog, const std::
 }
 
 Resolver make_resolver(const CatalogStack& catalogs) {
-  return Resolver(catalogs, canonical_stage_config, select_runs,
+  return Resolver(catalogs, parse_stage_config, select_runs,
                   std::string(dem::engine_version()));
 }
 

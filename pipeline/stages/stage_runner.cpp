@@ -1,11 +1,12 @@
 #include "pipeline/stages/stage_runner.h"
 
 #include "pipeline/errors.h"
+#include "pipeline/stage_registry.h"
 #include "pipeline/stages/stage_configs.h"
 
 #include "dem/errors.h"
 
-#include <algorithm>
+#include <cmath>
 
 namespace chuteflow::pipeline {
 
@@ -22,27 +23,21 @@ db::ArtifactRef store_text_artifact(db::Catalog& catalog, std::string_view kind,
   return catalog.store_artifact(kind, std::as_bytes(std::span(text.data(), text.size())));
 }
 
-namespace {
-
-db::StageOutputs run_body(const StageWork& work) {
-  switch (work.request.stage) {
-    case StageKind::settle:
-      return settle_stage(work);
-    case StageKind::flow:
-      return flow_stage(work);
-    case StageKind::sample:
-      return sample_stage(work);
-    case StageKind::fit:
-      return fit_stage(work);
-    case StageKind::predict:
-      return predict_stage(work);
-    case StageKind::report:
-      break;
-  }
-  throw InputError("the report is made by `chuteflow report`, not by a stage executable");
+bool feeds_fit(const FoundExecution& sampled) {
+  if (sampled.execution.status != db::Status::kDone) return false;
+  const std::optional<db::BulkResult> bulk = sampled.catalog->bulk(sampled.execution.id);
+  return bulk && (bulk->verdict.empty() || bulk->verdict == kSteadyVerdict);
 }
 
-}  // namespace
+SettledBed settled_bed(const FoundExecution& settled) {
+  SettledBed bed{std::nan(""), std::nan("")};
+  for (const db::NamedValue& value : settled.catalog->scalars(settled.execution.id)) {
+    const double measured = value.measured.value;
+    if (value.name == "layer_height" && measured > 0.0) bed.height = measured;
+    if (value.name == "bulk_solids_fraction" && measured > 0.0 && measured < 1.0) bed.phi = measured;
+  }
+  return bed;
+}
 
 StageReport run_stage(const StageRequest& request, StageContext& context) {
   Resolver resolver = make_resolver(context.catalogs);
@@ -65,29 +60,23 @@ StageReport run_stage(const StageRequest& request, StageContext& context) {
     case ResolutionState::kToRun:
       break;
   }
-  if (request.stage == StageKind::fit) {
-    // Checked before anything is recorded: a fit without data is bad input, not a failed run.
-    const bool any_bulk = std::any_of(
-        resolution.inputs.begin(), resolution.inputs.end(), [](const InputExecution& input) {
-          return input.found.catalog->bulk(input.found.execution.id).has_value();
-        });
-    if (!any_bulk) {
-      throw InputError(request.title() + ": no steady sampled run matches where \"" +
-                       request.config.value("where", "") + "\" (" +
-                       std::to_string(resolution.inputs.size()) + " runs selected)");
-    }
+  const StageDeclaration& stage = declaration_of(request.stage);
+  if (stage.run == nullptr) {
+    throw InputError(request.title() + ": is run by `" + std::string(stage.command) +
+                     "`, not by a stage executable");
   }
+  // Checked before anything is recorded: e.g. a fit without data is bad input, not a failed run.
+  if (stage.check_inputs != nullptr) stage.check_inputs(request, resolution);
   db::Catalog& catalog = context.catalogs.primary();
   db::BeginOptions begin;
   begin.threads = context.threads;
-  if (request.stage == StageKind::settle)
-    begin.scene_hash = catalog.put_scene(resolution.key.config);
+  if (stage.records_scene) begin.scene_hash = catalog.put_scene(resolution.key.config);
   report.execution = catalog.begin_execution(resolution.key, begin);
   context.log << request.title() << ": running as execution " << report.execution.value << " (key "
               << short_hash(resolution.key_hash) << ")\n";
   try {
     const db::StageOutputs outputs =
-        run_body({request, resolution, report.execution, context, resolver});
+        stage.run({request, resolution, report.execution, context, resolver});
     catalog.commit_stage(report.execution, outputs);
     report.status = outputs.status;
     report.message = outputs.message;

@@ -11,6 +11,7 @@
 
 #include "db/records.h"
 
+#include <any>
 #include <ostream>
 #include <string>
 #include <string_view>
@@ -34,20 +35,37 @@ struct StageReport {
 
 StageReport run_stage(const StageRequest& request, StageContext& context);
 
-/// What a stage body gets: the request, its resolution (inputs found), its running execution.
+/// What a stage body gets: the request, its resolution (inputs found, typed config), its
+/// running execution.
 struct StageWork {
   const StageRequest& request;
   const Resolution& resolution;
   db::ExecutionId execution;
   StageContext& context;
   Resolver& resolver;
+
+  /// The request's config as the registry parsed it (Config: the stage's config type).
+  template <class Config>
+  const Config& config() const {
+    return std::any_cast<const Config&>(resolution.config);
+  }
 };
 
-db::StageOutputs settle_stage(const StageWork& work);
-db::StageOutputs flow_stage(const StageWork& work);
-db::StageOutputs sample_stage(const StageWork& work);
-db::StageOutputs fit_stage(const StageWork& work);
-db::StageOutputs predict_stage(const StageWork& work);
+/// The verdict of a sampled run whose bulk row carries rheology.
+inline constexpr std::string_view kSteadyVerdict = "steady";
+
+/// Whether a sampled run feeds a fit: it is done and its bulk row is steady. A row without a
+/// verdict was written before schema 3, when only steady runs had rows. (The catalog's `bulk`
+/// view states the same rule in SQL as its status column.)
+bool feeds_fit(const FoundExecution& sampled);
+
+/// What the flow and sample stages read of a settled bed: its layer height and the bulk phi of
+/// its bed, NaN where unknown (a bed too thin for a bulk slab reports phi = 0).
+struct SettledBed {
+  double height = 0.0;
+  double phi = 0.0;
+};
+SettledBed settled_bed(const FoundExecution& settled);
 
 /// The bytes of the output artifact `role` of an input execution; throws InputError if absent.
 std::vector<std::byte> read_input_artifact(const FoundExecution& input, const std::string& role);

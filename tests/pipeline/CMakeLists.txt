@@ -9,6 +9,10 @@ chuteflow_add_test(pipeline_planner_test SOURCES planner_test.cpp LIBS chuteflow
 # chuteflow export: a catalog's state as data file, dump and VTK.
 chuteflow_add_test(pipeline_state_export_test SOURCES state_export_test.cpp
   LIBS chuteflow::pipeline)
+# The quickstart's stage keys, pinned (a refactor must not make catalogued runs stale).
+chuteflow_add_test(pipeline_stage_keys_test SOURCES stage_keys_test.cpp LIBS chuteflow::pipeline)
+target_compile_definitions(pipeline_stage_keys_test PRIVATE
+  CHUTEFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 foreach(area sample report)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)

@@ -5,7 +5,7 @@
 #include "pipeline/plan.h"
 #include "pipeline/resolve.h"
 #include "pipeline/runner.h"
-#include "pipeline/stages/stage_configs.h"
+#include "pipeline/stage_registry.h"
 #include "pipeline/workflow.h"
 
 #include "db/catalog.h"
@@ -21,8 +21,8 @@ namespace {
 
 using ::testing::HasSubstr;
 
-nlohmann::json identity_config(StageKind, const nlohmann::json& config) {
-  return config;
+ParsedConfig identity_config(StageKind, const nlohmann::json& config) {
+  return {config, config};
 }
 
 std::vector<db::ExecutionId> all_runs(const db::Catalog&, const std::string&,

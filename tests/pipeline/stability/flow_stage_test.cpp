@@ -2,6 +2,7 @@
 // target_error_I stop recorded with the run, both validated, and the soft-grain failure message.
 #include "pipeline/errors.h"
 #include "pipeline/report/vtk_writer.h"
+#include "pipeline/stage_registry.h"
 #include "pipeline/stages/stage_configs.h"
 #include "pipeline/stages/stage_runner.h"
 #include "small_bed.h"
