@@ -45,6 +45,34 @@ def flow_of(db, sample_run):
     return None
 
 
+def scene_of(db, run_id, depth=0):
+    """The scene (base layout, friction, E in Pa, rolling friction) of a run, found through its
+    inputs' key hashes (sample -> flow -> settle, which names the scene)."""
+    run = db.execute("SELECT scene_hash, inputs FROM runs WHERE run_id = ?", (run_id,)).fetchone()
+    if run is None or depth > 4:
+        return {}
+    if run["scene_hash"]:
+        scene = db.execute("SELECT scene FROM scenes WHERE scene_hash = ?",
+                           (run["scene_hash"],)).fetchone()
+        if scene is None:
+            return {}
+        config = json.loads(scene["scene"])
+        contact = config.get("contact", {})
+        reference = config.get("reference", {})
+        # E is stored in m g / d^2 (docs/units.md), m the mass of a grain of diameter d.
+        stress_unit = (reference.get("density_kg_m3", 2500.0) * math.pi / 6.0 *
+                       reference.get("gravity_m_s2", 9.81) * reference.get("diameter_m", 1e-3))
+        return {"base_layout": config.get("base", {}).get("layout"),
+                "friction": contact.get("friction"),
+                "rolling_friction": contact.get("rolling_friction"),
+                "young_modulus_pa": contact.get("young_modulus", math.nan) * stress_unit}
+    for key in json.loads(run["inputs"] or "[]"):
+        upstream = db.execute("SELECT run_id FROM runs WHERE key_hash = ?", (key,)).fetchone()
+        if upstream is not None:
+            return scene_of(db, upstream["run_id"], depth + 1)
+    return {}
+
+
 def flow_cost(db, flow):
     if flow is None:
         return {}
@@ -155,7 +183,8 @@ def in_progress(db, path, sampled_flows):
             "ke_last_100": statistics.fmean(r[3] for r in recent),
             "ke_trend_per_t0": trend([r[0] for r in slope_rows], [r[3] for r in slope_rows]),
             "y_com_last_100": statistics.fmean(r[4] for r in recent),
-            "max_overlap": max(r[7] for r in samples)})
+            "max_overlap": max(r[7] for r in samples),
+            **scene_of(db, flow["run_id"])})
     return rows
 
 
@@ -172,6 +201,7 @@ def collect(path):
         row.update(spectra(db, run))
         row.update(h_bulk_swing(db, run))
         row.update(flow_cost(db, flow_of(db, run)))
+        row.update(scene_of(db, run))
         rows.append(row)
     sampled = {r.get("flow_run_id") for r in rows}
     return rows + in_progress(db, path, sampled)
@@ -184,13 +214,23 @@ def fmt(value, err=None, digits=3):
     return text if err is None else f"{text} ± {err:.2g}"
 
 
+def scene_label(row):
+    if row.get("base_layout") is None:
+        return "—"
+    label = f"{row['base_layout']}, μ {row['friction']:g}"
+    if row.get("rolling_friction"):
+        label += f", μ_r {row['rolling_friction']:g}"
+    return label + f", E {row['young_modulus_pa']:.2g} Pa"
+
+
 def markdown(rows):
-    head = ("| θ (°) | status | I | φ | μ | N1/P | N2/P | T95 | f(y_com) | f(h_bulk) | f(KE) "
+    head = ("| θ (°) | scene | status | I | φ | μ | N1/P | N2/P | T95 | f(y_com) | f(h_bulk) | f(KE) "
             "| Δh_bulk | t simulated | wall (s) |")
     lines = [head, "|" + "|".join(["---"] * (head.count("|") - 1)) + "|"]
     for r in rows:
         if r["status"] == "in progress":
-            lines.append(f"| {fmt(r['theta_deg'])} | in progress: t = {r['simulated_time']:.0f}, "
+            lines.append(f"| {fmt(r['theta_deg'])} | {scene_label(r)} | in progress: "
+                         f"t = {r['simulated_time']:.0f}, "
                          f"KE {r['ke_last_100']:.0f} m g d, {r['ke_trend_per_t0']:+.2f} per t0 "
                          "|" + " |" * (head.count("|") - 3))
             continue
@@ -201,7 +241,7 @@ def markdown(rows):
             mark = "" if r.get(f"f_{name}_verdict") == "oscillating" else " (no peak)"
             return f"{r[f'f_{name}']:.3f} ± {r[f'f_{name}_resolution']:.3f}{mark}"
         lines.append("| " + " | ".join([
-            fmt(r["theta_deg"]), r["status"], fmt(r["I"], r["I_err"]),
+            fmt(r["theta_deg"]), scene_label(r), r["status"], fmt(r["I"], r["I_err"]),
             fmt(r["phi"], r["phi_err"]), fmt(r["mu"], r["mu_err"]),
             fmt(r["n1_over_p"], r["n1_over_p_err"]), fmt(r["n2_over_p"], r["n2_over_p_err"]),
             fmt(r["t95"]), freq("y_com"), freq("h_bulk"), freq("ke"),
