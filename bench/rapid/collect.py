@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes the rapid-regime table (issue #20) from a catalog: one object per sampled run.
 
-Usage: bench/rapid/collect.py CATALOG [--out bench/rapid/results.json] [--markdown]
+Usage: bench/rapid/collect.py CATALOG [CATALOG ...] [--out bench/rapid/results.json] [--markdown]
 
 Per run, with the catalog's names: theta_deg, layer_height, status, I, phi, mu, n1_over_p,
 n2_over_p and their _err (steady runs only), t95, the dominant frequencies of y_com, h_bulk and
@@ -252,14 +252,16 @@ def markdown(rows):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("catalog")
+    parser.add_argument("catalogs", nargs="+", metavar="catalog")
     parser.add_argument("--out", default=None, help="write the JSON there (default: stdout)")
     parser.add_argument("--markdown", action="store_true", help="print a Markdown table too")
     args = parser.parse_args()
-    try:
-        rows = collect(args.catalog)
-    except sqlite3.Error as error:
-        sys.exit(f"{args.catalog}: {error}")
+    rows = []
+    for catalog in args.catalogs:
+        try:
+            rows += [dict(row, catalog=os.path.basename(catalog)) for row in collect(catalog)]
+        except (sqlite3.Error, OSError) as error:
+            sys.exit(f"{catalog}: {error}")
     text = json.dumps(rows, indent=1)
     if args.out:
         with open(args.out, "w", encoding="utf-8") as out:
