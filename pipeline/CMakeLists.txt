@@ -3,6 +3,7 @@
 add_library(chuteflow_pipeline STATIC
   catalog_stack.cpp
   executor.cpp
+  exit_codes.cpp
   interrupt.cpp
   json_fields.cpp
   local_executor.cpp
@@ -36,8 +37,6 @@ target_link_libraries(chuteflow_pipeline
   PRIVATE Threads::Threads CLI11::CLI11)
 
 add_subdirectory(sample)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/accuracy/CMakeLists.txt)
-  add_subdirectory(accuracy)
-endif()
+add_subdirectory(accuracy)
 add_subdirectory(report)
 add_subdirectory(apps)

@@ -14,10 +14,7 @@
 #include "pipeline/workflow.h"
 
 #include "db/catalog.h"
-#include "db/errors.h"
 #include "db/query.h"
-#include "dem/errors.h"
-#include "fit/errors.h"
 
 #include <CLI/CLI.hpp>
 
@@ -364,7 +361,7 @@ int chuteflow_main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
-    return app.exit(error);
+    return exit_code_of_parse(app.exit(error));
   }
   try {
     if (*run) return command_run(flags, argv[0]);
@@ -384,21 +381,8 @@ int chuteflow_main(int argc, char** argv) {
       }
       return kExitOk;
     }
-  } catch (const InputError& error) {
-    std::cerr << "chuteflow: " << error.what() << "\n";
-    return kExitBadInput;
-  } catch (const dem::ConfigError& error) {
-    std::cerr << "chuteflow: " << error.what() << "\n";
-    return kExitBadInput;
-  } catch (const db::QueryRefusedError& error) {
-    std::cerr << "chuteflow: " << error.what() << "\n";
-    return kExitBadInput;
-  } catch (const db::InvalidArgumentError& error) {
-    std::cerr << "chuteflow: " << error.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& error) {
-    std::cerr << "chuteflow: failed: " << error.what() << "\n";
-    return kExitFailure;
+  } catch (...) {
+    return exit_code_of_current_exception("chuteflow", std::cerr);
   }
   return kExitOk;
 }

@@ -9,9 +9,6 @@
 #include "pipeline/stages/stage_runner.h"
 
 #include "db/catalog.h"
-#include "db/errors.h"
-#include "dem/errors.h"
-#include "fit/errors.h"
 
 #include <CLI/CLI.hpp>
 
@@ -195,28 +192,13 @@ int stage_main(std::string_view name, int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
-    return app.exit(error);
+    return exit_code_of_parse(app.exit(error));
   }
   try {
     return run(stage, common, flags);
-  } catch (const BlockedError& error) {
-    std::cerr << name << ": " << error.what() << "\n";
-    return kExitBlocked;
-  } catch (const InputError& error) {
-    std::cerr << name << ": " << error.what() << "\n";
-  } catch (const dem::ConfigError& error) {
-    std::cerr << name << ": " << error.what() << "\n";
-  } catch (const fit::FitInputError& error) {
-    std::cerr << name << ": " << error.what() << "\n";
-  } catch (const db::QueryRefusedError& error) {
-    std::cerr << name << ": " << error.what() << "\n";
-  } catch (const db::InvalidArgumentError& error) {
-    std::cerr << name << ": " << error.what() << "\n";
-  } catch (const std::exception& error) {
-    std::cerr << name << ": failed: " << error.what() << "\n";
-    return kExitFailure;
+  } catch (...) {
+    return exit_code_of_current_exception(stage.name, std::cerr);
   }
-  return kExitBadInput;
 }
 
 }  // namespace chuteflow::pipeline
