@@ -31,6 +31,9 @@ find_package(Threads REQUIRED)
 # Boost.Math (header-only): bracketing root finders (TOMS 748) for the restitution calibration
 # and for predict's inertial-number roots.
 find_package(Boost 1.74 REQUIRED)
+# OpenSSL's EVP: SHA-256, the hash of run identity and of the artifact store.
+find_package(OpenSSL REQUIRED)
+find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 

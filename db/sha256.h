@@ -1,13 +1,17 @@
-// SHA-256 (FIPS 180-4), the hash behind run identity and content-addressed artifacts.
-// Checked against the NIST example vectors in tests/db/sha256_test.cpp.
+// SHA-256 (FIPS 180-4), the hash behind run identity and content-addressed artifacts, computed
+// by OpenSSL's EVP interface. Checked against the NIST example vectors in
+// tests/db/sha256_test.cpp.
 #pragma once
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
+
+struct evp_md_ctx_st;
 
 namespace chuteflow::db {
 
@@ -25,12 +29,10 @@ class Sha256 {
   std::string hex_digest();
 
  private:
-  void compress(const std::uint8_t* block);
-
-  std::array<std::uint32_t, 8> state_;
-  std::array<std::uint8_t, 64> block_{};
-  std::size_t block_fill_ = 0;
-  std::uint64_t total_bytes_ = 0;
+  struct FreeContext {
+    void operator()(evp_md_ctx_st* context) const;
+  };
+  std::unique_ptr<evp_md_ctx_st, FreeContext> context_;
 };
 
 /// The SHA-256 of the bytes as 64 lower-case hex digits.

@@ -3,11 +3,16 @@
 # exchange formats as text (io/: LAMMPS data, dump, VTK). No file or catalog I/O.
 add_library(chuteflow_dem STATIC
   base.cpp
+  contact/hertz_mindlin.cpp
+  contact/restitution.cpp
   drivers/flow.cpp
   drivers/settle.cpp
   force_kernel.cpp
   io/lammps_data.cpp
   io/state_files.cpp
+  measure/bin_spec.cpp
+  measure/profile_kernel.cpp
+  measure/sphere_slab.cpp
   neighbor_list.cpp
   presets.cpp
   row_balance.cpp
@@ -18,12 +23,6 @@ add_library(chuteflow_dem STATIC
   time_step.cpp
   version.cpp
 )
-# The contact law (dem/contact/, its own engineer); listed once its sources exist.
-foreach(source contact/hertz_mindlin.cpp contact/restitution.cpp)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${source})
-    target_sources(chuteflow_dem PRIVATE ${source})
-  endif()
-endforeach()
 add_library(chuteflow::dem ALIAS chuteflow_dem)
 target_link_libraries(chuteflow_dem
   PUBLIC chuteflow::options Eigen3::Eigen nlohmann_json::nlohmann_json
@@ -37,4 +36,3 @@ target_compile_options(chuteflow_dem PRIVATE -fno-math-errno)
 # rounded operations, so all give the scalar law's bits (tests/dem/batch_law_test.cpp).
 set_source_files_properties(force_kernel.cpp PROPERTIES COMPILE_OPTIONS
                             "-fno-trapping-math;-ffp-contract=off")
-include(${CMAKE_CURRENT_SOURCE_DIR}/measure/measure.cmake OPTIONAL)

@@ -33,7 +33,7 @@ int periodic_stencil(int cell, int count, std::array<int, 3>& out) {
 }
 
 /// The minimum-image shift along one periodic axis: s such that |delta + s L| <= L / 2.
-int minimum_image(double delta, double length) {
+int minimum_image_shift(double delta, double length) {
   if (delta > 0.5 * length) return -1;
   if (delta < -0.5 * length) return 1;
   return 0;
@@ -186,8 +186,8 @@ void append_rows(std::span<const Eigen::Vector3d> position, std::span<const doub
             const double d_y = p.y() - q.y();
             double d_x = p.x() - q.x();
             double d_z = p.z() - q.z();
-            const int s_x = minimum_image(d_x, box.x);
-            const int s_z = minimum_image(d_z, box.z);
+            const int s_x = minimum_image_shift(d_x, box.x);
+            const int s_z = minimum_image_shift(d_z, box.z);
             d_x += s_x * box.x;
             d_z += s_z * box.z;
             const double reach = radius[i] + radius[j] + geometry.skin;
@@ -250,8 +250,8 @@ void build_base_pairs(std::span<const Eigen::Vector3d> position, std::span<const
           for (int m = grid.start[cell]; m < grid.start[cell + 1]; ++m) {
             const std::int32_t base = grid.member[m];
             Eigen::Vector3d delta = p - geometry.base_position[base];
-            const int s_x = minimum_image(delta.x(), box.x);
-            const int s_z = minimum_image(delta.z(), box.z);
+            const int s_x = minimum_image_shift(delta.x(), box.x);
+            const int s_z = minimum_image_shift(delta.z(), box.z);
             delta.x() += s_x * box.x;
             delta.z() += s_z * box.z;
             if (delta.squaredNorm() < reach * reach) {

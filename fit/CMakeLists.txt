@@ -1,6 +1,6 @@
 # chuteflow::fit — rheology laws, joint Ceres fits, and flows predicted from the laws.
-# Depends on no other chuteflow library; dem/units.h (header-only) gives rho_p.
-find_package(Boost 1.74 REQUIRED)  # header-only Boost.Math: TOMS 748 root refinement
+# Depends on no other chuteflow library; dem/units.h (header-only) gives rho_p. Boost.Math
+# (header-only, found at the top): TOMS 748 root refinement.
 
 add_library(chuteflow_fit STATIC
   laws.cpp

@@ -3,7 +3,7 @@
 
 chuteflow_build_packages=(
   build-essential cmake pkg-config
-  libsqlite3-dev sqlite3 libeigen3-dev libboost-dev zlib1g-dev libpng-dev fonts-dejavu-core nlohmann-json3-dev libfftw3-dev libceres-dev
+  libsqlite3-dev sqlite3 libssl-dev libeigen3-dev libboost-dev zlib1g-dev libpng-dev fonts-dejavu-core nlohmann-json3-dev libfftw3-dev libceres-dev
   libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox python3
 )
 # The SLURM test (ctest label `slurm`) runs a single-host SLURM.

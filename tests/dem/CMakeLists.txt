@@ -31,6 +31,4 @@ chuteflow_add_test(dem_engine_slow_test
   LIBS chuteflow::dem
   LABELS slow)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/contact/CMakeLists.txt)
-  add_subdirectory(contact)
-endif()
+add_subdirectory(contact)

@@ -14,11 +14,8 @@ chuteflow_add_test(pipeline_stage_keys_test SOURCES stage_keys_test.cpp LIBS chu
 target_compile_definitions(pipeline_stage_keys_test PRIVATE
   CHUTEFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-foreach(area sample report)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
-    add_subdirectory(${area})
-  endif()
-endforeach()
+add_subdirectory(sample)
+add_subdirectory(report)
 
 # The SLURM executor's planning and the shard merge (no cluster needed).
 chuteflow_add_test(pipeline_slurm_executor_test SOURCES slurm/slurm_executor_test.cpp
@@ -37,6 +34,4 @@ target_compile_definitions(pipeline_end_to_end_test PRIVATE
   CHUTEFLOW_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(pipeline_end_to_end_test chuteflow settle flow sample fit predict)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/stability/CMakeLists.txt)
-  add_subdirectory(stability)
-endif()
+add_subdirectory(stability)
