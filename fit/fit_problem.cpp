@@ -36,7 +36,13 @@ std::vector<bool> null_space_parameters(ceres::Problem& problem,
   for (const auto& b : blocks)
     eval.parameter_blocks.push_back(const_cast<double*>(b.values.data()));
   ceres::CRSMatrix crs;
-  problem.Evaluate(eval, nullptr, nullptr, nullptr, &crs);
+  std::size_t total = 0;
+  for (const auto& b : blocks) total += b.values.size();
+  // A residual block that cannot be evaluated at the solution (a profile fit whose laws give
+  // some run no steady flow there) leaves no Jacobian: no parameter is determined.
+  if (!problem.Evaluate(eval, nullptr, nullptr, nullptr, &crs)) {
+    return std::vector<bool>(total, true);
+  }
   Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
   for (int r = 0; r < crs.num_rows; ++r) {
     for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) jacobian(r, crs.cols[k]) = crs.values[k];
