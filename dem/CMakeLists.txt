@@ -19,6 +19,7 @@ add_library(chuteflow_dem STATIC
   scene.cpp
   serialization.cpp
   simulation.cpp
+  stability.cpp
   state.cpp
   time_step.cpp
   version.cpp

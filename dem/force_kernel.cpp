@@ -66,6 +66,8 @@ void add_base_contacts(const GatherKernel& kernel, std::int64_t i, StepTally& ta
         kernel.base_touching[k] = 0;
         kernel.base_spring[k].setZero();
         kernel.base_force[k].setZero();
+        end_collision(kernel.base_impact_speed[k], v_i.dot(branch) / std::sqrt(distance_sq),
+                      tally);
       }
       continue;
     }
@@ -78,12 +80,18 @@ void add_base_contacts(const GatherKernel& kernel, std::int64_t i, StepTally& ta
         kernel.law->evaluate(pair, Law::Geometry{overlap, normal},
                              Law::Motion{relative_velocity, w_i}, kernel.dt, kernel.base_spring[k]);
     kernel.base_force[k] = result.force_on_i;
+    if (!kernel.base_touching[k]) {
+      kernel.base_impact_speed[k] = begin_collision(-v_i.dot(normal), tally);
+    }
     kernel.base_touching[k] = 1;
     sum.force += result.force_on_i;
     sum.lever += normal.cross(result.force_on_i);
     if constexpr (kRolling) sums.rolling[i] += result.rolling_torque_on_i;
     tally.max_overlap = std::max(tally.max_overlap, overlap);
     tally.large_overlaps += overlap > kernel.warn_overlap ? 1 : 0;
+    tally.above_5_percent += overlap > kOverlapLevel5 ? 1 : 0;
+    tally.above_10_percent += overlap > kOverlapLevel10 ? 1 : 0;
+    ++tally.contact_steps;
   }
 }
 

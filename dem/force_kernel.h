@@ -193,10 +193,27 @@ template <contact::HertzMindlin::TangentialRule kRule>
 /// and +, -, *, / and sqrt are correctly rounded in any width).
 void evaluate_batch(const contact::HertzMindlin& law, double dt, ContactBatch& batch);
 
+/// Contacts that first touch at a normal speed of at least this (sqrt(g d)) are collisions,
+/// whose rebound the contact law sets; slower first touches are enduring contacts, whose
+/// separation the neighbours' forces set as much as their own.
+inline constexpr double kCollisionSpeed = 1.0;
+/// A collision gains energy when it separates faster than this times its impact speed (four
+/// times the normal kinetic energy; the law rebounds at e_n <= 1 times it).
+inline constexpr double kGainFactor = 2.0;
+/// The overlaps, in d, above which contact evaluations are counted for the accuracy figures.
+inline constexpr double kOverlapLevel5 = 0.05;
+inline constexpr double kOverlapLevel10 = 0.10;
+
 /// One thread's share of a step's diagnostics; shares combine in any order (max, sum, or).
 struct StepTally {
   double max_overlap = 0.0;
   std::int64_t large_overlaps = 0;   // contact evaluations above the warning overlap
+  std::int64_t contact_steps = 0;    // contact evaluations
+  std::int64_t above_5_percent = 0;  // contact evaluations above kOverlapLevel5
+  std::int64_t above_10_percent = 0;  // contact evaluations above kOverlapLevel10
+  double max_impact_speed = 0.0;     // normal relative speed at first touch
+  std::int64_t collisions = 0;       // first touches at kCollisionSpeed or faster
+  std::int64_t gaining_collisions = 0;  // collisions ended above kGainFactor x impact speed
   double max_kinetic_energy = 0.0;   // of one particle, translational
   double max_displacement_sq = 0.0;  // from the list's reference positions, after the drift
   double max_drift_speed_sq = 0.0;   // |v|^2 of the fastest particle in the drift
@@ -206,6 +223,12 @@ struct StepTally {
   void combine(const StepTally& other) {
     max_overlap = std::max(max_overlap, other.max_overlap);
     large_overlaps += other.large_overlaps;
+    contact_steps += other.contact_steps;
+    above_5_percent += other.above_5_percent;
+    above_10_percent += other.above_10_percent;
+    max_impact_speed = std::max(max_impact_speed, other.max_impact_speed);
+    collisions += other.collisions;
+    gaining_collisions += other.gaining_collisions;
     max_kinetic_energy = std::max(max_kinetic_energy, other.max_kinetic_energy);
     max_displacement_sq = std::max(max_displacement_sq, other.max_displacement_sq);
     max_drift_speed_sq = std::max(max_drift_speed_sq, other.max_drift_speed_sq);
@@ -232,6 +255,7 @@ struct PairKernel {
   // since the last pass over every entry, + a margin; infinite for that pass
   double relative_reach;
   PairRecord* pair;
+  float* impact_speed;       // per pair, its normal speed at first touch (0: unknown)
   Eigen::Vector3d* rolling;  // per pair, rolling torque on i (kRolling only)
   CrossOutbox* outbox;       // the thread's: the pass appends its touching cross pairs
   std::uint8_t* touching;
@@ -262,6 +286,7 @@ struct GatherKernel {
   const Eigen::Vector3d* base_position;
   Eigen::Vector3d* base_spring;
   Eigen::Vector3d* base_force;
+  float* base_impact_speed;  // per base pair, its normal speed at first touch (0: unknown)
   std::uint8_t* base_touching;
   const contact::HertzMindlin* law;
   const ImageShifts* shifts;
@@ -273,11 +298,29 @@ struct GatherKernel {
 
 using Law = contact::HertzMindlin;
 
-/// A pair that does not touch: if it just parted, its history goes with it.
-inline void end_contact(const PairKernel& kernel, std::int32_t k) {
+/// A contact's first touch at normal speed `impact_speed` (of approach, >= 0): kept for the
+/// check at its end, and tallied.
+inline float begin_collision(double impact_speed, StepTally& tally) {
+  tally.max_impact_speed = std::max(tally.max_impact_speed, impact_speed);
+  tally.collisions += impact_speed >= kCollisionSpeed ? 1 : 0;
+  return static_cast<float>(impact_speed);
+}
+
+/// A contact's end at normal speed `separation_speed` after a first touch at `impact_speed`.
+inline void end_collision(float impact_speed, double separation_speed, StepTally& tally) {
+  const bool collision = impact_speed >= kCollisionSpeed;
+  tally.gaining_collisions += collision && separation_speed > kGainFactor * impact_speed ? 1 : 0;
+}
+
+/// Pair k of row i, partner j at `branch`, does not touch: if it just parted, its history goes
+/// with it, and its separation speed is checked against its impact speed.
+inline void end_contact(const PairKernel& kernel, std::int32_t k, std::int64_t i, std::int32_t j,
+                        const Eigen::Vector3d& branch, StepTally& tally) {
   if (!kernel.touching[k]) return;
   kernel.touching[k] = 0;
   kernel.pair[k].spring.setZero();
+  const Eigen::Vector3d dv = kernel.motion[i].velocity - kernel.motion[j].velocity;
+  end_collision(kernel.impact_speed[k], dv.dot(branch) / branch.norm(), tally);
 }
 
 /// Adds the batch's results to the sums of its rows and, within the block, of their partners,
@@ -292,6 +335,8 @@ inline void scatter_batch(const PairKernel& kernel, const ContactBatch& batch,
   std::uint8_t* const touching = kernel.touching;
   double max_overlap = tally.max_overlap;
   std::int64_t large_overlaps = tally.large_overlaps;
+  std::int64_t above_5_percent = tally.above_5_percent;
+  std::int64_t above_10_percent = tally.above_10_percent;
   const double warn_overlap = kernel.warn_overlap;
   for (int c = 0; c < batch.count; ++c) {
     const std::int32_t k = batch.slot[c];
@@ -309,12 +354,24 @@ inline void scatter_batch(const PairKernel& kernel, const ContactBatch& batch,
     } else {
       kernel.outbox->contacts.push_back({force, lever, j, k});
     }
+    if (!touching[k]) {  // first touch (rare, so predictable): the approach speed, -dv.n
+      const double approach = -(batch.dv_x[c] * batch.branch_x[c] +
+                                batch.dv_y[c] * batch.branch_y[c] +
+                                batch.dv_z[c] * batch.branch_z[c]) /
+                              std::sqrt(batch.distance_sq[c]);
+      kernel.impact_speed[k] = begin_collision(approach, tally);
+    }
     touching[k] = 1;
     max_overlap = std::max(max_overlap, batch.overlap[c]);
     large_overlaps += batch.overlap[c] > warn_overlap ? 1 : 0;
+    above_5_percent += batch.overlap[c] > kOverlapLevel5 ? 1 : 0;
+    above_10_percent += batch.overlap[c] > kOverlapLevel10 ? 1 : 0;
   }
   tally.max_overlap = max_overlap;
   tally.large_overlaps = large_overlaps;
+  tally.above_5_percent = above_5_percent;
+  tally.above_10_percent = above_10_percent;
+  tally.contact_steps += batch.count;
 }
 
 /// The rest of the touching pairs' data, once per batch: a loop of predictable length (one per
@@ -428,7 +485,7 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
         const double distance_sq = branch.squaredNorm();
         const bool touch = distance_sq < r_sum * r_sum;
         // A contact that just ended (rare, so predictable): its history goes with it.
-        if (!touch & (touching[k] != 0)) end_contact(kernel, k);
+        if (!touch & (touching[k] != 0)) end_contact(kernel, k, i, j, branch, tally);
         batch.slot[count] = k;
         batch.row[count] = static_cast<std::int32_t>(i);
         batch.partner[count] = j;
@@ -467,7 +524,7 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
       const double r_j = kernel.sphere[j].radius;
       const double r_sum = r_i + r_j;
       if (distance_sq >= r_sum * r_sum) {
-        end_contact(kernel, k);
+        end_contact(kernel, k, i, j, branch, tally);
         continue;
       }
       const double distance = std::sqrt(distance_sq);
@@ -493,9 +550,15 @@ inline constexpr std::int32_t kPrefetchDistance = 24;
       } else {
         kernel.outbox->contacts.push_back({result.force_on_i, lever, j, k});
       }
+      if (!kernel.touching[k]) {
+        kernel.impact_speed[k] = begin_collision(-relative_velocity.dot(normal), tally);
+      }
       kernel.touching[k] = 1;
       tally.max_overlap = std::max(tally.max_overlap, overlap);
       tally.large_overlaps += overlap > kernel.warn_overlap ? 1 : 0;
+      tally.above_5_percent += overlap > kOverlapLevel5 ? 1 : 0;
+      tally.above_10_percent += overlap > kOverlapLevel10 ? 1 : 0;
+      ++tally.contact_steps;
     }
   }
 }

@@ -93,6 +93,13 @@ class ObjectReader {
     return value->get<std::uint64_t>();
   }
 
+  bool boolean(std::string_view key, bool fallback) {
+    const json* value = find(key);
+    if (value == nullptr) return fallback;
+    if (!value->is_boolean()) throw ConfigError(path(key) + ": must be true or false");
+    return value->get<bool>();
+  }
+
   std::string text(std::string_view key, std::string_view fallback) {
     const json* value = find(key);
     if (value == nullptr) return std::string(fallback);
@@ -354,20 +361,30 @@ nlohmann::json SceneConfig::to_json() const {
 
 void InstabilityLimits::validate(std::string_view path) const {
   const std::string prefix(path);
-  require(max_overlap_fraction > 0.0 && max_overlap_fraction <= 1.0,
-          prefix + ".max_overlap_fraction", max_overlap_fraction,
-          "must satisfy 0 < overlap / d <= 1");
-  require(warn_overlap_fraction > 0.0 && warn_overlap_fraction <= max_overlap_fraction,
+  if (max_overlap_fraction) {
+    require(*max_overlap_fraction > 0.0 && *max_overlap_fraction <= 1.0,
+            prefix + ".max_overlap_fraction", *max_overlap_fraction,
+            "must satisfy 0 < overlap / d <= 1");
+  }
+  require(warn_overlap_fraction > 0.0 &&
+              warn_overlap_fraction <= max_overlap_fraction.value_or(1.0),
           prefix + ".warn_overlap_fraction", warn_overlap_fraction,
-          "must satisfy 0 < warn_overlap_fraction <= max_overlap_fraction");
+          "must satisfy 0 < warn_overlap_fraction <= max_overlap_fraction (or 1)");
   require(max_kinetic_energy > 0.0, prefix + ".max_kinetic_energy", max_kinetic_energy,
           "must be > 0");
 }
 
+namespace {
+// The default stop of former versions: its canonical form without a stop.
+constexpr double kFormerDefaultStop = 0.1;
+}  // namespace
+
 InstabilityLimits InstabilityLimits::from_json(const json& json_config, std::string_view path) {
   InstabilityLimits limits;
   ObjectReader reader(json_config, std::string(path));
-  limits.max_overlap_fraction = reader.number("max_overlap_fraction", limits.max_overlap_fraction);
+  const double level = reader.number("max_overlap_fraction", kFormerDefaultStop);
+  const bool stop = reader.boolean("overlap_stop", level != kFormerDefaultStop);
+  if (stop) limits.max_overlap_fraction = level;
   limits.warn_overlap_fraction =
       reader.number("warn_overlap_fraction", limits.warn_overlap_fraction);
   limits.max_kinetic_energy = reader.number("max_kinetic_energy", limits.max_kinetic_energy);
@@ -376,9 +393,11 @@ InstabilityLimits InstabilityLimits::from_json(const json& json_config, std::str
 }
 
 nlohmann::json InstabilityLimits::to_json() const {
-  return json{{"max_overlap_fraction", max_overlap_fraction},
-              {"warn_overlap_fraction", warn_overlap_fraction},
-              {"max_kinetic_energy", max_kinetic_energy}};
+  json canonical{{"max_overlap_fraction", max_overlap_fraction.value_or(kFormerDefaultStop)},
+                 {"warn_overlap_fraction", warn_overlap_fraction},
+                 {"max_kinetic_energy", max_kinetic_energy}};
+  if (max_overlap_fraction == kFormerDefaultStop) canonical["overlap_stop"] = true;
+  return canonical;
 }
 
 double FlowConfig::theta_rad() const { return theta_deg * std::numbers::pi / 180.0; }

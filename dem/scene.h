@@ -108,14 +108,22 @@ struct SceneConfig {
   nlohmann::json to_json() const;
 };
 
-/// Thresholds that stop a run as unstable, and the large-overlap warning level.
+/// What stops a run as unstable besides the engine's own verdicts (dem/simulation.h: a
+/// non-finite value, a time step above the stability bound of the impacts met, collisions that
+/// gain energy, kinetic energy growing faster than gravity can supply), and the level of the
+/// large-overlap count. A large overlap alone is an accuracy figure (State::contact_statistics),
+/// not a failure; max_overlap_fraction makes it a hard stop for a study that wants one.
 struct InstabilityLimits {
-  double max_overlap_fraction = 0.1;    // overlap / d above which the run is unstable
+  std::optional<double> max_overlap_fraction;  // overlap / d that stops the run; none by default
   double warn_overlap_fraction = 0.02;  // overlap / d counted as a large-overlap warning
   double max_kinetic_energy = 1.0e6;    // translational KE of one particle, in m g d
 
   void validate(std::string_view path) const;
   static InstabilityLimits from_json(const nlohmann::json& json, std::string_view path);
+  /// Read: "max_overlap_fraction": f stops the run at f, except f = 0.1, the default stop of
+  /// former versions, which stops only with "overlap_stop": true. So the canonical form of a
+  /// run without a stop stays what it was ("max_overlap_fraction": 0.1) and so do the keys of
+  /// every catalogued run; a stop at 0.1 adds "overlap_stop": true. The form reads back as it was.
   nlohmann::json to_json() const;
 };
 

@@ -155,9 +155,10 @@ class Reader {
   std::size_t offset_ = 0;
 };
 
-/// The payload, in order: the one list of State's fields for both directions.
+/// The payload, in order: the one list of State's fields for both directions. Version 1 ends
+/// at neighbor_rebuilds; version 2 adds the contacts' impact speeds and the contact figures.
 template <class Codec, class StateRef>
-void transfer(Codec& codec, StateRef& state) {
+void transfer(Codec& codec, StateRef& state, std::uint32_t version) {
   codec.io(state.scene);
   codec.io(state.dt);
   codec.io(state.phase);
@@ -179,13 +180,23 @@ void transfer(Codec& codec, StateRef& state) {
   codec.io(state.contacts);
   codec.io(state.large_overlap_warnings);
   codec.io(state.neighbor_rebuilds);
+  if (version < 2) return;
+  for (auto& contact : state.contacts) codec.io(contact.impact_speed);
+  auto& figures = state.contact_statistics;
+  codec.io(figures.contact_steps);
+  codec.io(figures.above_5_percent);
+  codec.io(figures.above_10_percent);
+  codec.io(figures.max_overlap);
+  codec.io(figures.max_impact_speed);
+  codec.io(figures.collisions);
+  codec.io(figures.gaining_collisions);
 }
 
 }  // namespace
 
 std::vector<std::byte> serialize(const State& state) {
   Writer payload;
-  transfer(payload, state);
+  transfer(payload, state, kStateFormatVersion);
 
   Writer out;
   for (const char c : kMagic) out.io(c);
@@ -211,9 +222,9 @@ State deserialize(std::span<const std::byte> bytes) {
     }
   }
   const auto version = header.value<std::uint32_t>();
-  if (version != kStateFormatVersion) {
+  if (version < 1 || version > kStateFormatVersion) {
     throw SerializationError("state format version " + std::to_string(version) +
-                             " is not supported (this engine reads version " +
+                             " is not supported (this engine reads versions 1 to " +
                              std::to_string(kStateFormatVersion) + ")");
   }
   const auto size = header.value<std::uint64_t>();
@@ -232,7 +243,7 @@ State deserialize(std::span<const std::byte> bytes) {
 
   Reader in(payload_bytes);
   State state;
-  transfer(in, state);
+  transfer(in, state, version);
   const Particles& p = state.particles;
   const std::size_t n = p.id.size();
   if (p.position.size() != n || p.velocity.size() != n || p.angular_velocity.size() != n ||

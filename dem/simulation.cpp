@@ -10,7 +10,6 @@
 #include <exception>
 #include <limits>
 #include <optional>
-#include <sstream>
 #include <utility>
 
 #include "dem/errors.h"
@@ -62,13 +61,6 @@ constexpr double kBinFrom = 0.8;
 /// than the rebuilds it saves: measured on the bench bed, docs/performance.md).
 constexpr double kRelativeFrom = 100.0;
 
-std::string format(double value) {
-  std::ostringstream out;
-  out.precision(4);
-  out << value;
-  return out.str();
-}
-
 }  // namespace
 
 Eigen::Vector3d gravity_vector(double theta_rad) {
@@ -80,6 +72,7 @@ Simulation::Simulation(State state, int threads, const InstabilityLimits& limits
       threads_(std::max(1, threads)),
       limits_(limits),
       law_(state_.scene.contact.law_params()),
+      stability_(state_.scene, state_.dt, limits),
       shifts_(PeriodicBox{state_.scene.box_x, state_.scene.box_z}),
       gravity_(gravity_vector(state_.theta_rad)) {
   std::vector<Contact> contacts = std::move(state_.contacts);
@@ -92,6 +85,7 @@ Simulation::Simulation(State state, int threads, const InstabilityLimits& limits
     build_list();
   }
   import_contacts(contacts);
+  energy_speed_ = energy_speed();
 }
 
 std::vector<std::int32_t> Simulation::reorder() {
@@ -175,9 +169,14 @@ void Simulation::bin_by_height() {
 void Simulation::begin_rebuild(int team) {
   unpack();
   rebuild_ = std::make_unique<PendingRebuild>();
-  rebuild_->before = ContactHistory{std::move(list_),       std::move(pair_),
-                                    std::move(touching_),   std::move(base_spring_),
-                                    std::move(base_force_), std::move(base_touching_)};
+  rebuild_->before = ContactHistory{std::move(list_),
+                                    std::move(pair_),
+                                    std::move(impact_speed_),
+                                    std::move(touching_),
+                                    std::move(base_spring_),
+                                    std::move(base_force_),
+                                    std::move(base_impact_speed_),
+                                    std::move(base_touching_)};
   rebuild_->rows.resize(static_cast<std::size_t>(team));
   rebuild_->order = reorder();
   rebuild_->builder.emplace(state_.list_reference_position, state_.particles.radius,
@@ -216,7 +215,7 @@ void Simulation::carry_contacts(const ContactHistory& before, std::span<const st
         if (before.touching[o]) {
           const kernels::PairRecord& record = before.pair[o];
           adopt_pair_contact(i, k, same_side ? record.spring : -record.spring,
-                             same_side ? record.force : -record.force);
+                             same_side ? record.force : -record.force, before.impact_speed[o]);
         }
         break;
       }
@@ -225,7 +224,8 @@ void Simulation::carry_contacts(const ContactHistory& before, std::span<const st
       for (std::int32_t o = old.base_start[old_i]; o < old.base_start[old_i + 1]; ++o) {
         if (old.base_partner[o] != list_.base_partner[k]) continue;
         if (before.base_touching[o]) {
-          adopt_base_contact(i, k, before.base_spring[o], before.base_force[o]);
+          adopt_base_contact(i, k, before.base_spring[o], before.base_force[o],
+                             before.base_impact_speed[o]);
         }
         break;
       }
@@ -234,23 +234,25 @@ void Simulation::carry_contacts(const ContactHistory& before, std::span<const st
 }
 
 void Simulation::adopt_pair_contact(std::size_t i, std::int32_t k, const Eigen::Vector3d& spring,
-                                    const Eigen::Vector3d& force) {
+                                    const Eigen::Vector3d& force, float impact_speed) {
   const Particles& p = state_.particles;
   const std::int32_t j = list_.partner[k];
   // The lever arm and rolling torque are recomputed at the next step before any use.
   touching_[k] = 1;
   pair_[k] = kernels::PairRecord{spring, force};
+  impact_speed_[k] = impact_speed;
   const Eigen::Vector3d branch = p.position[i] - p.position[j] + shifts_[list_.image[k]];
   max_overlap_ = std::max(max_overlap_, p.radius[i] + p.radius[j] - branch.norm());
 }
 
 void Simulation::adopt_base_contact(std::size_t i, std::int32_t k, const Eigen::Vector3d& spring,
-                                    const Eigen::Vector3d& force) {
+                                    const Eigen::Vector3d& force, float impact_speed) {
   const Particles& p = state_.particles;
   const std::int32_t b = list_.base_partner[k];
   base_touching_[k] = 1;
   base_spring_[k] = spring;
   base_force_[k] = force;
+  base_impact_speed_[k] = impact_speed;
   const Eigen::Vector3d branch =
       p.position[i] - state_.base_position[b] + shifts_[list_.base_image[k]];
   max_overlap_ = std::max(max_overlap_, p.radius[i] + state_.base_radius - branch.norm());
@@ -285,14 +287,15 @@ std::vector<Contact> Simulation::export_contacts() const {
       const std::int32_t id_j = p.id[list_.partner[k]];
       // Stored for the lower id; the pair is antisymmetric, so the other side is the negative.
       if (id_i < id_j) {
-        contacts.push_back({id_i, id_j, pair_[k].spring, pair_[k].force});
+        contacts.push_back({id_i, id_j, pair_[k].spring, pair_[k].force, impact_speed_[k]});
       } else {
-        contacts.push_back({id_j, id_i, -pair_[k].spring, -pair_[k].force});
+        contacts.push_back({id_j, id_i, -pair_[k].spring, -pair_[k].force, impact_speed_[k]});
       }
     }
     for (std::int32_t k = list_.base_start[i]; k < list_.base_start[i + 1]; ++k) {
       if (!base_touching_[k]) continue;
-      contacts.push_back({p.id[i], -1 - list_.base_partner[k], base_spring_[k], base_force_[k]});
+      contacts.push_back({p.id[i], -1 - list_.base_partner[k], base_spring_[k], base_force_[k],
+                          base_impact_speed_[k]});
     }
   }
   std::sort(contacts.begin(), contacts.end(), contact_less);
@@ -304,11 +307,13 @@ void Simulation::clear_contacts() {
   const std::size_t base_pairs = list_.base_pair_count();
   const bool rolling = law_.params().rolling_friction > 0.0;
   pair_.assign(pairs, kernels::PairRecord{});
+  impact_speed_.assign(pairs, 0.0F);
   sums_.reset(state_.particles.size(), rolling);
   rolling_.assign(rolling ? pairs : 0, Eigen::Vector3d::Zero());
   touching_.assign(pairs, 0);
   base_spring_.assign(base_pairs, Eigen::Vector3d::Zero());
   base_force_.assign(base_pairs, Eigen::Vector3d::Zero());
+  base_impact_speed_.assign(base_pairs, 0.0F);
   base_touching_.assign(base_pairs, 0);
   max_overlap_ = 0.0;
 }
@@ -324,11 +329,13 @@ void Simulation::import_contacts(const std::vector<Contact>& contacts) {
                                       : find_contact(contacts, p.id[j], p.id[i]);
       if (stored == nullptr) continue;
       adopt_pair_contact(i, k, forward ? stored->spring : -stored->spring,
-                         forward ? stored->force : -stored->force);
+                         forward ? stored->force : -stored->force, stored->impact_speed);
     }
     for (std::int32_t k = list_.base_start[i]; k < list_.base_start[i + 1]; ++k) {
       const Contact* stored = find_contact(contacts, p.id[i], -1 - list_.base_partner[k]);
-      if (stored != nullptr) adopt_base_contact(i, k, stored->spring, stored->force);
+      if (stored != nullptr) {
+        adopt_base_contact(i, k, stored->spring, stored->force, stored->impact_speed);
+      }
     }
   }
 }
@@ -354,7 +361,66 @@ void Simulation::set_theta(double theta_rad) {
 
 void Simulation::advance(std::int64_t steps) {
   if (steps <= 0) return;
+  const ContactStatistics before = state_.contact_statistics;
+  const std::int64_t first_step = state_.step;
   run(steps);
+  IntervalFigures interval;
+  interval.duration = static_cast<double>(state_.step - first_step) * state_.dt;
+  interval.energy_speed_start = energy_speed_;
+  energy_speed_ = energy_speed();
+  interval.energy_speed_end = energy_speed_;
+  interval.collisions = state_.contact_statistics.collisions - before.collisions;
+  interval.gaining_collisions =
+      state_.contact_statistics.gaining_collisions - before.gaining_collisions;
+  if (const std::optional<std::string> cause = stability_.interval_cause(interval)) {
+    throw_unstable(*cause);
+  }
+}
+
+double Simulation::energy_speed() const {
+  const Particles& p = state_.particles;
+  double energy = 0.0;
+  double mass = 0.0;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    energy += 0.5 * p.mass[k] * p.velocity[k].squaredNorm() +
+              0.5 * p.inertia(k) * p.angular_velocity[k].squaredNorm();
+    mass += p.mass[k];
+  }
+  // U = (2/5) (4/3) E* sqrt(R*) delta^{5/2} per contact, the integral of the Hertz force.
+  const double hertz = (8.0 / 15.0) * law_.effective_young_modulus();
+  const auto add_elastic = [&](double overlap, double r_eff) {
+    if (overlap > 0.0) energy += hertz * std::sqrt(r_eff) * std::pow(overlap, 2.5);
+  };
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (std::int32_t k = list_.row_start[i]; k < list_.row_start[i + 1]; ++k) {
+      if (!touching_[k]) continue;
+      const std::int32_t j = list_.partner[k];
+      const double distance = (p.position[i] - p.position[j] + shifts_[list_.image[k]]).norm();
+      add_elastic(p.radius[i] + p.radius[j] - distance,
+                  p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]));
+    }
+    for (std::int32_t k = list_.base_start[i]; k < list_.base_start[i + 1]; ++k) {
+      if (!base_touching_[k]) continue;
+      const double distance =
+          (p.position[i] - state_.base_position[list_.base_partner[k]] +
+           shifts_[list_.base_image[k]])
+              .norm();
+      const double r_b = state_.base_radius;
+      add_elastic(p.radius[i] + r_b - distance, p.radius[i] * r_b / (p.radius[i] + r_b));
+    }
+  }
+  return mass > 0.0 ? std::sqrt(2.0 * energy / mass) : 0.0;
+}
+
+void Simulation::tally_contacts(const kernels::StepTally& step) {
+  ContactStatistics& run = state_.contact_statistics;
+  run.contact_steps += step.contact_steps;
+  run.above_5_percent += step.above_5_percent;
+  run.above_10_percent += step.above_10_percent;
+  run.max_overlap = std::max(run.max_overlap, step.max_overlap);
+  run.max_impact_speed = std::max(run.max_impact_speed, step.max_impact_speed);
+  run.collisions += step.collisions;
+  run.gaining_collisions += step.gaining_collisions;
 }
 
 kernels::PairKernel Simulation::pair_kernel() {
@@ -370,6 +436,7 @@ kernels::PairKernel Simulation::pair_kernel() {
           nullptr,  // near_reach: run() sets it
           kInfinity,
           pair_.data(),
+          impact_speed_.data(),
           rolling_.data(),
           nullptr,  // outbox: run() sets each thread's
           touching_.data(),
@@ -400,6 +467,7 @@ kernels::GatherKernel Simulation::gather_kernel() {
           state_.base_position.data(),
           base_spring_.data(),
           base_force_.data(),
+          base_impact_speed_.data(),
           base_touching_.data(),
           &law_,
           &shifts_,
@@ -675,13 +743,14 @@ void Simulation::run(std::int64_t steps) {
       }
       large_overlaps += total.large_overlaps;
       if (thread == 0) {
+        tally_contacts(total);
         done = s + 1;
         last = total;
         warnings = large_overlaps;
         closing_reach_sq = reach_sq;
         closing_reach_motion = reach_motion;
       }
-      if (unstable(total)) break;
+      if (stability_.failed(total)) break;
     }
     if (thread == 0) balance_ = balance;
   }
@@ -694,35 +763,20 @@ void Simulation::run(std::int64_t steps) {
   state_.step += done;
   state_.large_overlap_warnings += warnings;
   max_overlap_ = last.max_overlap;
-  if (unstable(last)) throw_unstable(last);
+  if (stability_.failed(last)) throw_unstable(stability_.cause(last));
 }
 
-bool Simulation::unstable(const kernels::StepTally& tally) const {
-  return tally.non_finite || tally.max_overlap > limits_.max_overlap_fraction ||
-         tally.max_kinetic_energy > limits_.max_kinetic_energy;
-}
-
-void Simulation::throw_unstable(const kernels::StepTally& diagnostics) const {
-  const bool overlap = diagnostics.max_overlap > limits_.max_overlap_fraction;
+void Simulation::throw_unstable(const std::string& cause) const {
   const double t_c = characteristic_contact_time(state_.scene.contact);
-  std::string what;
-  if (diagnostics.non_finite) {
-    what = "a non-finite velocity";
-  } else if (overlap) {
-    what = "an overlap of " + format(diagnostics.max_overlap) + " d (limit " +
-           format(limits_.max_overlap_fraction) + " d)";
-  } else {
-    what = "a particle kinetic energy of " + format(diagnostics.max_kinetic_energy) +
-           " m g d (limit " + format(limits_.max_kinetic_energy) + ")";
-  }
-  throw UnstableError("unstable integration at t = " + format(state_.time()) + " (step " +
-                      std::to_string(state_.step) + "): " + what +
-                      ". Likely cause: dt = " + format(state_.dt) +
-                      " is too large for E = " + format(state_.scene.contact.young_modulus) +
-                      ": the Hertz contact time at sqrt(g d) is t_c = " + format(t_c) +
-                      ", so dt = t_c / " + format(t_c / state_.dt) +
-                      "; reduce scene.time_step.dt_fraction (default 0.02, dt = t_c / 50) or "
-                      "the explicit scene.time_step.dt");
+  throw UnstableError(
+      "unstable integration at t = " + format_figure(state_.time()) + " (step " +
+      std::to_string(state_.step) + "): " + cause + ". Likely cause: dt = " +
+      format_figure(state_.dt) + " is too large for E = " +
+      format_figure(state_.scene.contact.young_modulus) +
+      ": the Hertz contact time at sqrt(g d) is t_c = " + format_figure(t_c) +
+      ", so dt = t_c / " + format_figure(t_c / state_.dt) +
+      "; reduce scene.time_step.dt_fraction (default 0.02, dt = t_c / 50) or the explicit "
+      "scene.time_step.dt");
 }
 
 }  // namespace chuteflow::dem

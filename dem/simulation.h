@@ -40,6 +40,7 @@
 #include "dem/relative_motion.h"
 #include "dem/row_balance.h"
 #include "dem/scene.h"
+#include "dem/stability.h"
 #include "dem/state.h"
 
 namespace chuteflow::dem {
@@ -51,7 +52,8 @@ class Simulation {
   /// restored run continues exactly as the original.
   Simulation(State state, int threads, const InstabilityLimits& limits);
 
-  /// Advances `steps` time steps. Throws UnstableError (the simulation is then unusable).
+  /// Advances `steps` time steps. Throws UnstableError on a numerical failure or a hard stop
+  /// (dem/stability.h); the simulation is then unusable.
   void advance(std::int64_t steps);
 
   /// Changes the inclination of gravity, g = (sin theta, -cos theta, 0), for the current forces
@@ -67,6 +69,8 @@ class Simulation {
   double dt() const { return state_.dt; }
   /// The largest overlap of the last force evaluation, in d.
   double max_overlap() const { return max_overlap_; }
+  /// The contact figures since the start of the state's phase.
+  const ContactStatistics& contact_statistics() const { return state_.contact_statistics; }
   std::int64_t neighbor_rebuilds() const { return state_.neighbor_rebuilds; }
   std::size_t neighbor_pairs() const { return list_.pair_count(); }
   std::size_t touching_pairs() const;
@@ -79,9 +83,11 @@ class Simulation {
   struct ContactHistory {
     NeighborList list;
     std::vector<kernels::PairRecord> pair;
+    std::vector<float> impact_speed;
     std::vector<std::uint8_t> touching;
     std::vector<Eigen::Vector3d> base_spring;
     std::vector<Eigen::Vector3d> base_force;
+    std::vector<float> base_impact_speed;
     std::vector<std::uint8_t> base_touching;
   };
 
@@ -114,22 +120,27 @@ class Simulation {
     std::vector<ListRows> rows;  // per thread
   };
   void adopt_pair_contact(std::size_t i, std::int32_t k, const Eigen::Vector3d& spring,
-                          const Eigen::Vector3d& force);
+                          const Eigen::Vector3d& force, float impact_speed);
   void adopt_base_contact(std::size_t i, std::int32_t k, const Eigen::Vector3d& spring,
-                          const Eigen::Vector3d& force);
+                          const Eigen::Vector3d& force, float impact_speed);
   /// Contacts by particle id, for a State (checkpoints), and back into the current list.
   std::vector<Contact> export_contacts() const;
   void import_contacts(const std::vector<Contact>& contacts);
   void run(std::int64_t steps);
   kernels::PairKernel pair_kernel();
   kernels::GatherKernel gather_kernel();
-  bool unstable(const kernels::StepTally& tally) const;
-  [[noreturn]] void throw_unstable(const kernels::StepTally& tally) const;
+  /// sqrt(2 (KE + U) / M), the speed of the mechanical energy (dem/stability.h).
+  double energy_speed() const;
+  /// The run's contact figures gain the step's (thread 0, after each step).
+  void tally_contacts(const kernels::StepTally& step);
+  [[noreturn]] void throw_unstable(const std::string& cause) const;
 
   State state_;
   int threads_;
   InstabilityLimits limits_;
   contact::HertzMindlin law_;
+  StabilityCheck stability_;
+  double energy_speed_ = 0.0;  // energy_speed() at the end of the last advance()
   ImageShifts shifts_;
   Eigen::Vector3d gravity_;
   double max_overlap_ = 0.0;
@@ -139,6 +150,7 @@ class Simulation {
   std::vector<double> inverse_mass_;
   NeighborList list_;
   std::vector<kernels::PairRecord> pair_;     // per pair: spring, force
+  std::vector<float> impact_speed_;           // per pair, its normal speed at first touch
   std::vector<Eigen::Vector3d> rolling_;      // per pair, rolling torque on i (with rolling friction only)
   std::vector<std::uint8_t> touching_;        // per pair
   // The early exit of the pair pass (dem/force_kernel.h): per particle, the largest squared
@@ -160,6 +172,7 @@ class Simulation {
   std::unique_ptr<PendingRebuild> rebuild_;  // only during a rebuild  // the threads' split of the rows, kept across advance() calls
   std::vector<Eigen::Vector3d> base_spring_;
   std::vector<Eigen::Vector3d> base_force_;
+  std::vector<float> base_impact_speed_;
   std::vector<std::uint8_t> base_touching_;
 };
 

@@ -39,6 +39,28 @@ struct Contact {
   std::int32_t partner = 0;
   Eigen::Vector3d spring = Eigen::Vector3d::Zero();
   Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  float impact_speed = 0.0F;  // normal relative speed at first touch (0: unknown)
+};
+
+/// A phase's contact figures, for judging its accuracy (large overlaps are not a failure:
+/// dem/stability.h). Counts are of contact evaluations, one per touching pair and step.
+struct ContactStatistics {
+  std::int64_t contact_steps = 0;
+  std::int64_t above_5_percent = 0;   // with an overlap above 0.05 d
+  std::int64_t above_10_percent = 0;  // above 0.1 d
+  double max_overlap = 0.0;           // in d
+  double max_impact_speed = 0.0;      // largest normal relative speed at first touch, sqrt(g d)
+  std::int64_t collisions = 0;        // first touches at >= 1 sqrt(g d)
+  std::int64_t gaining_collisions = 0;  // of them, separated at more than twice that speed
+
+  double fraction_above_5_percent() const { return fraction(above_5_percent); }
+  double fraction_above_10_percent() const { return fraction(above_10_percent); }
+
+ private:
+  double fraction(std::int64_t count) const {
+    return contact_steps > 0 ? static_cast<double>(count) / static_cast<double>(contact_steps)
+                             : 0.0;
+  }
 };
 
 enum class Phase : std::uint8_t {
@@ -63,6 +85,7 @@ struct State {
   /// Contact evaluations so far with an overlap above the warn_overlap_fraction of d.
   std::int64_t large_overlap_warnings = 0;
   std::int64_t neighbor_rebuilds = 0;
+  ContactStatistics contact_statistics;  // since the start of this phase
 
   double time() const { return static_cast<double>(step) * dt; }
 };

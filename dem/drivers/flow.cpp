@@ -113,6 +113,7 @@ State flow(State state, const FlowConfig& config, const FlowCallbacks& callbacks
     state.phase = Phase::kFlowing;
     state.step = 0;
     state.large_overlap_warnings = 0;
+    state.contact_statistics = {};
     state.neighbor_rebuilds = 0;
   } else if (state.theta_rad != theta) {
     throw ConfigError("flow.theta_deg = " + std::to_string(config.theta_deg) +

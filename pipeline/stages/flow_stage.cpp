@@ -237,6 +237,15 @@ db::StageOutputs flow_stage(const StageWork& work) {
       {"large_overlap_warnings", {static_cast<double>(final_state.large_overlap_warnings), 0.0}},
       {"neighbor_rebuilds", {static_cast<double>(final_state.neighbor_rebuilds), 0.0}},
   };
+  // The accuracy figures of the run's contacts (large overlaps are not a failure).
+  const dem::ContactStatistics& contacts = final_state.contact_statistics;
+  outputs.scalars.push_back({"max_overlap", {contacts.max_overlap, 0.0}});
+  outputs.scalars.push_back(
+      {"overlap_above_5_percent", {contacts.fraction_above_5_percent(), 0.0}});
+  outputs.scalars.push_back(
+      {"overlap_above_10_percent", {contacts.fraction_above_10_percent(), 0.0}});
+  outputs.scalars.push_back({"max_impact_speed", {contacts.max_impact_speed, 0.0}});
+  outputs.scalars.push_back({"contact_steps", {static_cast<double>(contacts.contact_steps), 0.0}});
   if (monitor) {
     outputs.scalars.push_back({"target_error_I", {stop.target_error_I, 0.0}});
     outputs.scalars.push_back({"stopped_at_target", {monitor->reached() ? 1.0 : 0.0, 0.0}});

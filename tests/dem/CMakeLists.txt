@@ -13,6 +13,7 @@ chuteflow_add_test(dem_engine_test
     batch_law_test.cpp
     serialization_test.cpp
     settle_test.cpp
+    stability_test.cpp
   LIBS chuteflow::dem)
 
 # LIGGGHTS' tangential rule (kLiggghts) term by term and a sliding-to-rolling trajectory.
