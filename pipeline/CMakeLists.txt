@@ -2,6 +2,7 @@
 # planner and its executors. Executables in apps/ are thin mains over this library.
 add_library(chuteflow_pipeline STATIC
   catalog_stack.cpp
+  cost_model.cpp
   executor.cpp
   exit_codes.cpp
   interrupt.cpp

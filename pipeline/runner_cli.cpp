@@ -1,5 +1,6 @@
 #include "pipeline/runner_cli.h"
 
+#include "pipeline/cost_model.h"
 #include "pipeline/errors.h"
 #include "pipeline/interrupt.h"
 #include "pipeline/local_executor.h"
@@ -173,6 +174,8 @@ int command_run(const RunFlags& flags, const char* argv0) {
     const std::vector<std::string> submissions = executor->describe_submissions();
     if (!submissions.empty()) std::cout << "submissions (J<n>: the job id sbatch would print):\n";
     for (const std::string& line : submissions) std::cout << "  " << line << "\n";
+    // A cluster runs every job side by side (0); here they share this machine's cores.
+    print_cost_estimate(std::cout, plan, resolutions, slurm ? 0 : cores);
     return kExitOk;
   }
   if (slurm) merge_leftover_shards(catalog, settings);

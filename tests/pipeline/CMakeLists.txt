@@ -6,6 +6,8 @@ chuteflow_add_test(pipeline_progress_test SOURCES progress_test.cpp LIBS chutefl
 chuteflow_add_test(pipeline_local_executor_test SOURCES local_executor_test.cpp
   LIBS chuteflow::pipeline)
 chuteflow_add_test(pipeline_planner_test SOURCES planner_test.cpp LIBS chuteflow::pipeline)
+# The dry run's cost estimate.
+chuteflow_add_test(pipeline_cost_model_test SOURCES cost_model_test.cpp LIBS chuteflow::pipeline)
 # chuteflow export: a catalog's state as data file, dump and VTK.
 chuteflow_add_test(pipeline_state_export_test SOURCES state_export_test.cpp
   LIBS chuteflow::pipeline)
