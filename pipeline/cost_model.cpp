@@ -14,10 +14,10 @@ namespace {
 
 // bench/vs-liggghts/run.sh --regimes all --procs 1: the median particle-steps per CPU-second of
 // chuteflow on one thread, per regime, on the AMD EPYC host of docs/performance.md.
-constexpr double kEarlyRate = 14.77e6;
-constexpr double kSteady26Rate = 14.35e6;
-constexpr double kRapid34Rate = 14.4e6;
-constexpr double kRapid38Rate = 14.43e6;
+constexpr double kEarlyRate = 14.86e6;
+constexpr double kSteady26Rate = 14.10e6;
+constexpr double kRapid34Rate = 14.10e6;
+constexpr double kRapid38Rate = 14.02e6;
 
 }  // namespace
 
@@ -65,7 +65,7 @@ std::optional<StageCost> stage_cost(const StageRequest& request, const Throughpu
   if (settle) {
     cost.simulated_time = model.settle_time(scene);
   } else {
-    const dem::FlowConfig flow = dem::FlowConfig::from_json(engine_flow_config(request.config));
+    const dem::FlowConfig flow = FlowStageConfig::from_json(request.config).engine;
     cost.simulated_time = flow.duration;
     rate = model.flow_rate(flow.theta_deg);
   }
