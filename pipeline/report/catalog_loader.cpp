@@ -224,13 +224,15 @@ void load_sample(const db::Catalog& catalog, const Runs& runs, const db::Executi
                        scalar_measured("h_bulk"), scalar_measured("slip_velocity"),
                        scalar_measured("steady_kinetic_energy"), t95 ? t95->value : kMissing});
   data.rheology.push_back({label, bulk->inertial_number.value, bulk->mu.value, bulk->phi.value,
-                           bulk->n1_over_p.value, bulk->n2_over_p.value});
+                           bulk->n1_over_p.value, bulk->n2_over_p.value, bulk->inertial_number.err,
+                           bulk->mu.err, bulk->phi.err, bulk->n1_over_p.err, bulk->n2_over_p.err});
   if (const auto profile = catalog.profile(e.id, "steady")) {
     data.profiles.push_back(to_report_profile(*profile, label));
   }
   for (const auto& s : catalog.spectra(e.id)) {
     if (const auto q = spectrum_quantity(s.signal)) {
-      data.spectra.push_back({label, *q, s.frequency, s.amplitude, s.dominant_frequency});
+      data.spectra.push_back({label, *q, s.frequency, s.amplitude, s.dominant_frequency,
+                              s.verdict != "no dominant peak"});
     }
   }
   load_series(catalog, runs, e, data);
@@ -312,9 +314,11 @@ void load_predictions(const db::Catalog& catalog, const Runs& runs, const db::Ex
     // A prediction without a steady flow (below yield, accelerating, unidentifiable laws) stores
     // zeros: it has no values to draw.
     const bool steady = p.outcome == "steady";
+    const bool outside = e.message.starts_with("outside the calibrated range");
     data.predictions.push_back({laws, model, with_nsd, p.theta_deg, settled,
                                 steady ? p.inertial_number : kMissing, steady ? p.phi : kMissing,
-                                steady ? p.flowing_height : kMissing});
+                                steady ? p.flowing_height : kMissing,
+                                outside ? e.message : std::string()});
     if (!p.compared_run) continue;
     for (const auto& compared : runs.executions()) {
       if (compared.id != *p.compared_run) continue;
@@ -397,7 +401,9 @@ void complete_predictions(const std::vector<LawSource>& sources, ReportData& dat
         options.normal_stress_differences = with_nsd;
         try {
           const fit::BulkPrediction predicted = fit::predict_bulk(source.rheology, scene, options);
-          BulkPrediction row{source.laws, source.model, with_nsd, theta, height};
+          BulkPrediction row{source.laws, source.model, with_nsd, theta, height, kMissing,
+                             kMissing,    kMissing,     {}};
+          if (!predicted.calibration.inside) row.outside_calibration = predicted.calibration.message;
           if (predicted.state) {
             row.inertial_number = predicted.state->inertial;
             row.solids_fraction = predicted.state->phi;
@@ -490,9 +496,12 @@ ReportData load_report_data(const db::Catalog& catalog, const ReportFilter& filt
     // Stages that measure no wall time of their own (sample, fit, predict) are timed by the
     // catalog's start and end stamps.
     const double stamped = e.ended_at ? *e.ended_at - e.started_at : kMissing;
-    data.runs.push_back({runs.label(e), e.key.stage, std::string(db::to_string(e.status)),
+    // The label says which flow a record belongs to; the runs table names each execution itself.
+    RunLabel label = runs.label(e);
+    label.run_id = std::to_string(e.id.value);
+    data.runs.push_back({std::move(label), e.key.stage, std::string(db::to_string(e.status)),
                          e.wall_time.value_or(stamped),
-                         e.particle_steps_per_second.value_or(kMissing)});
+                         e.particle_steps_per_second.value_or(kMissing), e.message});
     // A run that did not become steady still shows its approach (Fig. 3) and, in Fig. 15, why
     // it has no steady window.
     if (e.key.stage == "sample" && has_flow_outcome(e.status) && e.status != db::Status::kDone) {

@@ -284,7 +284,9 @@ Panel dominant_frequency(const ReportData& data, const ReportOptions& options,
   panel.plot.no_data_reason = "no spectra with a dominant frequency";
   int colour = 0;
   for (SpectrumQuantity q : kSpectrumQuantities) {
-    std::vector<std::pair<double, double>> xy;
+    // A spectrum without a dominant peak has a largest bin, not a frequency of the flow: it is
+    // marked with an open symbol and not joined to the others.
+    std::vector<std::pair<double, double>> xy, no_peak;
     for (const auto& s : data.spectra) {
       if (s.quantity != q) continue;
       const bool chosen = by_box ? figure::near(s.label.theta_deg, options.box_study_angle_deg,
@@ -293,16 +295,28 @@ Panel dominant_frequency(const ReportData& data, const ReportOptions& options,
                                         figure::near(s.label.layer_height, sweep.layer_height,
                                                      options.match_tolerance))
                                  : sweep.contains(s.label);
-      if (chosen) xy.emplace_back(by_box ? s.label.box_x : s.label.theta_deg, s.dominant_frequency);
+      if (chosen) {
+        (s.dominant ? xy : no_peak)
+            .emplace_back(by_box ? s.label.box_x : s.label.theta_deg, s.dominant_frequency);
+      }
     }
-    std::sort(xy.begin(), xy.end());
-    std::vector<double> x, y;
-    for (const auto& [a, b] : xy) {
-      x.push_back(a);
-      y.push_back(b);
+    const auto columns = [](std::vector<std::pair<double, double>> points) {
+      std::sort(points.begin(), points.end());
+      std::vector<double> x, y;
+      for (const auto& [a, b] : points) {
+        x.push_back(a);
+        y.push_back(b);
+      }
+      return std::vector<std::vector<double>>{x, y};
+    };
+    const int point = 7 + 2 * colour;  // filled; point - 1 is the same symbol open
+    panel.plot.series.push_back(
+        Series{quantity_name(q), SeriesStyle::kLinesPoints, colour, point, columns(xy)});
+    if (!no_peak.empty()) {
+      panel.plot.series.push_back(Series{quantity_name(q) + ", no dominant peak",
+                                         SeriesStyle::kPoints, colour, point - 1,
+                                         columns(no_peak)});
     }
-    Series s{quantity_name(q), SeriesStyle::kLinesPoints, colour, 7 + 2 * colour, {x, y}};
-    panel.plot.series.push_back(std::move(s));
     ++colour;
   }
   return panel;
@@ -385,11 +399,24 @@ FigureSection bulk_figures(const ReportData& data, const ReportOptions& options)
       }
       for (const auto& [laws, h] : groups) {
         std::vector<std::pair<double, double>> xy;
+        std::vector<double> outside;  // angles predicted outside the laws' calibrated range
+        std::string why;
         for (const auto& p : data.predictions) {
           if (p.model == "mk" && p.with_normal_stress_differences && p.laws == laws &&
               figure::near(p.layer_height, h, options.match_tolerance)) {
             xy.emplace_back(p.theta_deg, q.predicted(p));
+            if (!p.outside_calibration.empty()) {
+              outside.push_back(p.theta_deg);
+              why = p.outside_calibration;
+            }
           }
+        }
+        if (!outside.empty()) {
+          std::sort(outside.begin(), outside.end());
+          panel.plot.notes.push_back(
+              "MK " + laws + " (settled height " + format_number(h) + "d): θ = " +
+              format_number(outside.front()) + (outside.size() > 1 ? "–" + format_number(outside.back()) : "") +
+              "° predicted " + why);
         }
         std::sort(xy.begin(), xy.end());
         std::vector<double> x, y;
@@ -436,7 +463,8 @@ std::vector<FigureSection> oscillation_figures(const ReportData& data,
       {"fig18",
        "Fig. 18: dominant frequency, inclination and box size",
        "Centre-of-mass spectra for different base sizes, and the dominant frequency of each "
-       "quantity against θ and against the base length.",
+       "quantity against θ and against the base length; open symbols, not joined: spectra "
+       "without a dominant peak (their largest bin).",
        {spectra_by_box(data, options, sweep.layer_height),
         dominant_frequency(data, options, sweep, false),
         dominant_frequency(data, options, sweep, true)}},

@@ -39,6 +39,10 @@ std::string paper_numbers(std::size_t height_index, bool high) {
 // sqrt(P / rho) diverges there, which would set the scale of the I panel. DEM values are drawn
 // where phi is at least this fraction of the profile's largest phi.
 constexpr double kLayerFraction = 0.1;
+// The lowest bins straddle the bumpy base: partly filled by base spheres (phi well below the
+// bulk's) and loaded by the base contacts (N2 ~ -30 where the bulk has ~-1), they would set the
+// scale of the stress panels. They are left out up to the first bin at half the largest phi.
+constexpr double kBaseFraction = 0.5;
 
 std::vector<double> within_layer(const Profile& p, const std::vector<double>& values) {
   double peak = 0.0;
@@ -46,9 +50,11 @@ std::vector<double> within_layer(const Profile& p, const std::vector<double>& va
     if (std::isfinite(phi)) peak = std::max(peak, phi);
   }
   std::vector<double> out(values);
+  bool above_base = false;
   for (std::size_t k = 0; k < out.size(); ++k) {
     const double phi = k < p.solids_fraction.size() ? p.solids_fraction[k] : kMissing;
-    if (peak > 0.0 && !(phi >= kLayerFraction * peak)) out[k] = kMissing;
+    above_base = above_base || !(peak > 0.0) || phi >= kBaseFraction * peak;
+    if (!above_base || (peak > 0.0 && !(phi >= kLayerFraction * peak))) out[k] = kMissing;
   }
   return out;
 }
@@ -80,8 +86,9 @@ FigureSection profile_section(const ReportData& data, const ReportOptions& optio
   FigureSection section{"profiles_" + tag,
                         (numbers == "Profiles" ? numbers : numbers + ": profiles") + ", " +
                             figure::height_title(height) + ", " + range,
-                        "Steady profiles across the layer; symbols DEM (bins above the free "
-                        "surface, where φ is below 10 % of its maximum, left out), lines predicted "
+                        "Steady profiles across the layer; symbols DEM (left out: the bins above "
+                        "the free surface, where φ is below 10 % of its maximum, and the bins "
+                        "within the bumpy base, below the first at half its maximum), lines predicted "
                         "from the fitted laws (same colour, same run).",
                         {}};
   std::vector<const Profile*> chosen;

@@ -19,17 +19,18 @@ struct RheologyAxis {
   const char* title;
   const char* label;
   double RheologyPoint::*member;
+  double RheologyPoint::*error;  // its standard error
 };
 
 constexpr RheologyAxis kRheologyAxes[] = {
     {RheologyQuantity::kFriction, "friction", "Effective friction", "μ = |τ_{yx}|/P",
-     &RheologyPoint::mu},
+     &RheologyPoint::mu, &RheologyPoint::mu_err},
     {RheologyQuantity::kSolidsFraction, "solids_fraction", "Solids fraction", "φ",
-     &RheologyPoint::solids_fraction},
+     &RheologyPoint::solids_fraction, &RheologyPoint::solids_fraction_err},
     {RheologyQuantity::kN1OverP, "n1_over_p", "First normal stress difference", "N_1/P",
-     &RheologyPoint::n1_over_p},
+     &RheologyPoint::n1_over_p, &RheologyPoint::n1_over_p_err},
     {RheologyQuantity::kN2OverP, "n2_over_p", "Second normal stress difference", "N_2/P",
-     &RheologyPoint::n2_over_p},
+     &RheologyPoint::n2_over_p, &RheologyPoint::n2_over_p_err},
 };
 
 std::string law_title(const std::string& law) {
@@ -97,19 +98,20 @@ Panel rheology_panel(const ReportData& data, const ReportOptions& options,
   }
   std::vector<Series> measured;
   for (double g : figure::distinct(groups, options.match_tolerance)) {
-    std::vector<double> x, y;
+    std::vector<double> x, y, e;
     for (const auto& p : data.rheology) {
       const double key = high_angles ? p.label.theta_deg : p.label.layer_height;
       if (in_range(p) && figure::near(key, g, options.match_tolerance)) {
         x.push_back(p.inertial_number);
         y.push_back(p.*axis.member);
+        e.push_back(p.*axis.error);
       }
     }
     measured.push_back(high_angles
-                           ? figure::points(figure::angle_title(g), x, y, styles.angle_colour(g),
-                                            styles.angle_point(g))
-                           : figure::points("DEM, " + figure::height_title(g), x, y,
-                                            styles.height_colour(g), styles.height_point(g)));
+                           ? figure::error_bars(figure::angle_title(g), x, y, e,
+                                                styles.angle_colour(g), styles.angle_point(g))
+                           : figure::error_bars("DEM, " + figure::height_title(g), x, y, e,
+                                                styles.height_colour(g), styles.height_point(g)));
   }
   // Laws only make a figure when there is something to compare them with.
   if (!measured.empty()) add_fits(data, axis.quantity, high_angles, panel.plot);
@@ -197,8 +199,8 @@ FigureSection rheology_figures(const ReportData& data, const ReportOptions& opti
   } else {
     section = {"fig04",
                "Fig. 4: rheology",
-               "μ, φ, N1/P and N2/P against I; symbols DEM (black: the thickest layer, red: the "
-               "next), lines the fitted laws with their 95 % confidence bands from the fit's "
+               "μ, φ, N1/P and N2/P against I; symbols DEM with their standard errors (black: "
+               "the thickest layer, red: the next), lines the fitted laws with their 95 % confidence bands from the fit's "
                "covariance.",
                {}};
   }
@@ -258,8 +260,10 @@ FigureSection accuracy_figures(const ReportData& data, const ReportOptions&) {
     panel.plot.y.label = std::string(deviation) + " from the reference";
     panel.plot.y.log_scale = true;
     panel.plot.x.margin = panel.plot.y.margin = true;
-    panel.plot.no_data_reason = std::string("no accuracy-study points for ") + q +
-                                " (bench/accuracy/results/accuracy_points.json)";
+    // One reason for every panel, so that the folded section says it once.
+    panel.plot.no_data_reason =
+        "no accuracy-study points (bench/accuracy/results/accuracy_points.json, written by "
+        "bench/accuracy/combine.py from the runs of workflows/accuracy.json)";
     std::vector<double> in_x, in_y, out_x, out_y, front_x, front_y;
     for (const auto& p : data.accuracy) {
       if (p.quantity != q) continue;

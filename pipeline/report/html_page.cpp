@@ -26,7 +26,9 @@ nav a { color: #1f4e9c; text-decoration: none; }
 figure { margin: 0; border: 1px solid #e2e2e2; border-radius: 4px; padding: 6px; background: #fff; }
 figure img { width: 100%; height: auto; display: block; }
 figcaption { font-size: 0.88em; color: #333; padding: 4px 2px 0; }
-figure.nodata figcaption { color: #8a5a00; }
+p.nodata, ul.nodata { color: #8a5a00; font-size: 0.9em; }
+ul.warnings li { color: #8a5a00; }
+details summary { cursor: pointer; color: #1f4e9c; margin: 8px 0; }
 .tables { display: flex; flex-wrap: wrap; gap: 12px 36px; align-items: flex-start; }
 table { border-collapse: collapse; font-size: 0.9em; margin: 4px 0 12px; }
 th, td { border-bottom: 1px solid #ddd; padding: 3px 10px; text-align: right; white-space: nowrap; }
@@ -60,26 +62,96 @@ std::string box_text(const RunLabel& l) {
   return number(l.box_x) + " × " + number(l.box_z);
 }
 
+bool has_data(const FigureSection& section) {
+  return std::any_of(section.panels.begin(), section.panels.end(),
+                     [](const Panel& p) { return p.plot.has_data(); });
+}
+
+std::string no_data_text(const Panel& panel) {
+  return enhanced_to_html(panel.plot.title) + " — no data: " +
+         html_escape(panel.plot.no_data_reason);
+}
+
+// The sections with data, their panels without data folded into one line under the figures.
 std::string figures_html(const std::vector<FigureSection>& sections, const std::string& folder,
                          const PlotStyle& style) {
   std::ostringstream out;
   for (const auto& section : sections) {
+    if (!has_data(section)) continue;
     out << "<section id=\"" << html_escape(section.id) << "\">\n<h2>"
         << enhanced_to_html(section.heading) << "</h2>\n<p class=\"caption\">"
         << enhanced_to_html(section.caption) << "</p>\n<div class=\"grid\">\n";
+    std::string missing;
     for (const auto& panel : section.panels) {
-      const bool has_data = panel.plot.has_data();
-      const std::string title = enhanced_to_html(panel.plot.title);
-      out << "<figure" << (has_data ? "" : " class=\"nodata\"") << "><img src=\""
-          << html_escape(folder + "/" + panel.id + ".png") << "\" width=\"" << style.width_px
-          << "\" height=\"" << style.height_px << "\" alt=\"" << html_escape(panel.plot.title)
-          << "\"><figcaption>" << title;
-      if (!has_data) out << " — no data: " << html_escape(panel.plot.no_data_reason);
+      if (!panel.plot.has_data()) {
+        missing += (missing.empty() ? "" : "; ") + no_data_text(panel);
+        continue;
+      }
+      out << "<figure><img src=\"" << html_escape(folder + "/" + panel.id + ".png")
+          << "\" width=\"" << style.width_px << "\" height=\"" << style.height_px << "\" alt=\""
+          << html_escape(panel.plot.title) << "\"><figcaption>"
+          << enhanced_to_html(panel.plot.title);
       for (const auto& note : panel.plot.notes) out << "<br>" << html_escape(note);
       out << "</figcaption></figure>\n";
     }
-    out << "</div>\n</section>\n";
+    out << "</div>\n";
+    if (!missing.empty()) out << "<p class=\"nodata\">Not drawn: " << missing << ".</p>\n";
+    out << "</section>\n";
   }
+  return out.str();
+}
+
+// One line per section without any data, saying what would fill it.
+std::string empty_sections_html(const std::vector<FigureSection>& sections) {
+  std::ostringstream out;
+  for (const auto& section : sections) {
+    if (has_data(section) || section.panels.empty()) continue;
+    std::vector<std::string> reasons;
+    for (const auto& panel : section.panels) {
+      const std::string reason = html_escape(panel.plot.no_data_reason);
+      if (std::find(reasons.begin(), reasons.end(), reason) == reasons.end())
+        reasons.push_back(reason);
+    }
+    out << "<li id=\"" << html_escape(section.id) << "\"><b>"
+        << enhanced_to_html(section.heading) << "</b> (" << section.panels.size()
+        << (section.panels.size() == 1 ? " panel" : " panels") << "): no data: ";
+    for (std::size_t k = 0; k < reasons.size(); ++k) out << (k ? "; " : "") << reasons[k];
+    out << "</li>\n";
+  }
+  const std::string items = out.str();
+  if (items.empty()) return "";
+  return "<section id=\"empty\">\n<h2>Not in this catalog yet</h2>\n<p class=\"caption\">The "
+         "paper's figures that these runs cannot draw, and the runs that would fill them.</p>\n"
+         "<ul class=\"nodata\">\n" +
+         items + "</ul>\n</section>\n";
+}
+
+// The messages of executions that finished with a result: warnings (a prediction outside the
+// laws' calibrated range, unidentifiable laws, a momentum balance off), each once with its runs.
+std::string warnings_html(const ReportData& data) {
+  std::vector<std::pair<std::string, std::vector<std::string>>> warnings;  // text, run ids
+  for (const auto& r : data.runs) {
+    if (r.message.empty() || r.status == "failed" || r.status == "running") continue;
+    const std::string text = r.stage + ": " + r.message;
+    auto it = std::find_if(warnings.begin(), warnings.end(),
+                           [&](const auto& w) { return w.first == text; });
+    if (it == warnings.end()) it = warnings.insert(warnings.end(), {text, {}});
+    it->second.push_back(r.label.run_id);
+  }
+  for (const auto& r : data.runs) {
+    if (r.status != "failed") continue;
+    warnings.push_back({r.stage + " failed: " + (r.message.empty() ? "no message" : r.message),
+                        {r.label.run_id}});
+  }
+  if (warnings.empty()) return "";
+  std::ostringstream out;
+  out << "<h3>Warnings</h3>\n<ul class=\"warnings\">\n";
+  for (const auto& [text, ids] : warnings) {
+    out << "<li>" << html_escape(text) << " (" << (ids.size() == 1 ? "run " : "runs ");
+    for (std::size_t k = 0; k < ids.size(); ++k) out << (k ? ", " : "") << html_escape(ids[k]);
+    out << ")</li>\n";
+  }
+  out << "</ul>\n";
   return out.str();
 }
 
@@ -152,14 +224,27 @@ std::string bulk_table(const ReportData& data) {
   std::ostringstream out;
   out << "<div class=\"wide\"><table>\n<tr><th>θ [°]</th><th>L<sub>y</sub> [d]</th><th>base "
          "[d]</th>"
-         "<th>I</th><th>φ</th><th>h<sub>bulk</sub> [d]</th><th>v<sub>slip</sub> [√(gd)]</th>"
-         "<th>KE [mgd]</th><th>T<sub>95</sub> [√(d/g)]</th></tr>\n";
+         "<th>I</th><th>φ</th><th>μ</th><th>N<sub>1</sub>/P</th><th>N<sub>2</sub>/P</th>"
+         "<th>h<sub>bulk</sub> [d]</th><th>v<sub>slip</sub> [√(gd)]</th>"
+         "<th>KE [mgd]</th><th>T<sub>95</sub> [√(d/g)]</th><th class=\"text\">run</th></tr>\n";
   for (const auto* b : by_label(data.bulk)) {
+    const auto point = std::find_if(data.rheology.begin(), data.rheology.end(),
+                                    [&](const RheologyPoint& p) {
+                                      return p.label.run_id == b->label.run_id;
+                                    });
+    const bool known = point != data.rheology.end();
+    const auto ratio = [&](double RheologyPoint::*value, double RheologyPoint::*error) {
+      return known ? with_error({(*point).*value, (*point).*error}) : std::string("—");
+    };
     out << "<tr>" << cell(number(b->label.theta_deg)) << cell(number(b->label.layer_height))
         << cell(box_text(b->label)) << cell(with_error(b->inertial_number))
-        << cell(with_error(b->solids_fraction)) << cell(with_error(b->bulk_height))
+        << cell(with_error(b->solids_fraction))
+        << cell(ratio(&RheologyPoint::mu, &RheologyPoint::mu_err))
+        << cell(ratio(&RheologyPoint::n1_over_p, &RheologyPoint::n1_over_p_err))
+        << cell(ratio(&RheologyPoint::n2_over_p, &RheologyPoint::n2_over_p_err))
+        << cell(with_error(b->bulk_height))
         << cell(with_error(b->slip_velocity)) << cell(with_error(b->kinetic_energy))
-        << cell(number(b->t95)) << "</tr>\n";
+        << cell(number(b->t95)) << cell(html_escape(b->label.run_id), true) << "</tr>\n";
   }
   out << "</table></div>\n";
   return out.str();
@@ -296,23 +381,28 @@ std::string html_page(const ReportData& data, const std::vector<FigureSection>& 
       << "stresses mg/d², energies mgd. " << data.runs.size() << " stage runs, " << steady
       << " steady flows, " << data.fits.size() << " fitted laws (" << identifiable
       << " identifiable).</p></header>\n"
-      << "<nav><ol>\n<li><a href=\"#tables\">Fitted parameters</a></li>\n";
+      << "<nav><ol>\n<li><a href=\"#flows\">Your flows</a></li>\n";
   for (const auto& s : sections) {
+    if (!has_data(s)) continue;
     out << "<li><a href=\"#" << html_escape(s.id) << "\">" << enhanced_to_html(s.heading)
         << "</a></li>\n";
   }
-  out << "<li><a href=\"#bulk\">Bulk table</a></li>\n<li><a "
-         "href=\"#runs\">Runs</a></li>\n</ol></nav>\n"
+  const std::string empty = empty_sections_html(sections);
+  out << "<li><a href=\"#tables\">Fitted parameters</a></li>\n"
+      << (empty.empty() ? "" : "<li><a href=\"#empty\">Not in this catalog yet</a></li>\n")
+      << "</ol></nav>\n"
+      << "<section id=\"flows\">\n<h2>Your flows</h2>\n<p class=\"caption\">The steady bulk "
+         "averages of each sampled run, ± one standard error.</p>\n"
+      << bulk_table(data) << warnings_html(data) << "<details id=\"runs\"><summary>All "
+      << data.runs.size() << " stage runs</summary>\n"
+      << run_table(data) << "</details>\n</section>\n"
+      << figures_html(sections, figure_folder, style)
       << "<section id=\"tables\">\n<h2>Fitted parameters beside the paper's (Tables I–IV)</h2>\n"
       << "<p class=\"caption\">Standard errors from the fit's covariance; the paper gives "
          "none.</p>\n"
-      << fit_tables(data) << "</section>\n"
-      << figures_html(sections, figure_folder, style) << "<section id=\"pareto\">\n"
+      << fit_tables(data) << "</section>\n<section id=\"pareto\">\n"
       << pareto_table(data) << "</section>\n"
-      << "<section id=\"bulk\">\n<h2>Steady bulk flows</h2>\n"
-      << bulk_table(data) << "</section>\n"
-      << "<section id=\"runs\">\n<h2>Runs</h2>\n"
-      << run_table(data) << "</section>\n"
+      << empty
       << "<footer>Drawn by chuteflow with gnuplot.</footer>\n</body>\n</html>\n";
   return out.str();
 }

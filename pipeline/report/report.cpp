@@ -4,6 +4,7 @@
 #include "pipeline/report/figures.h"
 #include "pipeline/report/html_page.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <set>
@@ -66,6 +67,14 @@ std::vector<FigureSection> build_figures(const ReportData& data, const ReportOpt
   return sections;
 }
 
+std::string ReportSummary::counts() const {
+  const auto drawn = std::count_if(figures.begin(), figures.end(),
+                                   [](const FigureRecord& f) { return f.has_data; });
+  return std::to_string(drawn) + " figures, " +
+         std::to_string(figures.size() - static_cast<std::size_t>(drawn)) +
+         " panels without data";
+}
+
 ReportSummary write_report(const ReportData& data, const std::filesystem::path& out_dir,
                            const ReportOptions& options) {
   options.validate();
@@ -78,11 +87,13 @@ ReportSummary write_report(const ReportData& data, const std::filesystem::path& 
   std::vector<PlotJob> jobs;
   for (const auto& section : sections) {
     for (const auto& panel : section.panels) {
-      jobs.push_back({panel.plot, figure_dir / (panel.id + ".png")});
+      // A panel without data is one line of the page (what would fill it), not a picture.
       const bool has_data = panel.plot.has_data();
-      summary.figures.push_back({section.id, panel.id,
-                                 std::string(kFigureFolder) + "/" + panel.id + ".png", panel.plot.title,
-                                 has_data, has_data ? "" : panel.plot.no_data_reason});
+      if (has_data) jobs.push_back({panel.plot, figure_dir / (panel.id + ".png")});
+      summary.figures.push_back(
+          {section.id, panel.id,
+           has_data ? std::string(kFigureFolder) + "/" + panel.id + ".png" : std::string(),
+           panel.plot.title, has_data, has_data ? "" : panel.plot.no_data_reason});
     }
   }
   render_plots(jobs, work.path(), options.gnuplot_executable, options.plot_style);

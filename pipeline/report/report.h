@@ -24,19 +24,23 @@ inline constexpr int kReportFormat = 3;
 struct FigureRecord {
   std::string section_id;
   std::string id;
-  std::string file;  // relative to the output folder, e.g. "figures/fig03a_kinetic_energy_low.png"
+  std::string file;  // relative to the output folder, e.g. "figures/fig03a_kinetic_energy_low.png";
+                     // empty when !has_data: no PNG is drawn
   std::string title;
   bool has_data = false;
-  std::string no_data_reason;  // what the placeholder says, when !has_data
+  std::string no_data_reason;  // what the page says instead, when !has_data
 };
 
 struct ReportSummary {
   std::filesystem::path html;
   std::vector<FigureRecord> figures;
+
+  /// "12 figures, 63 panels without data": for the stage's log line.
+  std::string counts() const;
 };
 
-/// Draws every figure and writes the page; the same figure files for any data, so that a figure
-/// with nothing to show is a placeholder image saying why. Throws ReportConfigError on invalid
+/// Draws every figure with data and writes the page: the user's flows first, then the figures,
+/// a figure or a section with nothing to show folded into one line saying why. Throws ReportConfigError on invalid
 /// options, GnuplotError if gnuplot is missing or fails, ReportIoError if a file cannot be written.
 ReportSummary write_report(const ReportData& data, const std::filesystem::path& out_dir,
                            const ReportOptions& options);

@@ -31,6 +31,7 @@ struct RunRecord {
   std::string status;  // done, failed, running, ...
   double wall_time_s = kMissing;
   double particle_steps_per_s = kMissing;
+  std::string message;  // the execution's message: why it failed, or a warning
 };
 
 /// Time series of one flow run, with the steady window its sample analysed.
@@ -74,6 +75,12 @@ struct RheologyPoint {
   double solids_fraction = kMissing;
   double n1_over_p = kMissing;  // (sigma_xx - sigma_yy) / P
   double n2_over_p = kMissing;  // (sigma_yy - sigma_zz) / P
+  // Standard errors of the bulk averages (the same order as above).
+  double inertial_number_err = kMissing;
+  double mu_err = kMissing;
+  double solids_fraction_err = kMissing;
+  double n1_over_p_err = kMissing;
+  double n2_over_p_err = kMissing;
 };
 
 enum class RheologyQuantity { kFriction, kSolidsFraction, kN1OverP, kN2OverP };
@@ -124,6 +131,9 @@ struct BulkPrediction {
   double inertial_number = kMissing;
   double solids_fraction = kMissing;
   double bulk_height = kMissing;  // [d]
+  /// Empty inside the range the laws were calibrated on; else why not (the predict stage's
+  /// "outside the calibrated range (...)").
+  std::string outside_calibration;
 };
 
 enum class SpectrumQuantity { kCentreOfMass, kBulkHeight, kKineticEnergy };
@@ -135,6 +145,7 @@ struct Spectrum {
   std::vector<double> frequency;  // [1 / sqrt(d/g)]
   std::vector<double> amplitude;  // in the unit of the quantity
   double dominant_frequency = kMissing;
+  bool dominant = true;  // false: the sample's verdict was "no dominant peak"
 };
 
 /// One configuration of the speed-accuracy study: its cost and its error for one quantity.

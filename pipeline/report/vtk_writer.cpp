@@ -4,7 +4,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstddef>
+#include <limits>
+#include <type_traits>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -20,9 +23,11 @@ void write_vectors(std::ostream& out, const char* name, const std::vector<Eigen:
   for (const auto& x : v) out << x.x() << ' ' << x.y() << ' ' << x.z() << '\n';
 }
 
-void write_scalars(std::ostream& out, const char* name, const std::vector<double>& v) {
-  out << "SCALARS " << name << " double 1\nLOOKUP_TABLE default\n";
-  for (double x : v) out << x << '\n';
+template <typename T>
+void write_scalars(std::ostream& out, const char* name, const std::vector<T>& v) {
+  const char* type = std::is_integral_v<T> ? "int" : "double";
+  out << "SCALARS " << name << ' ' << type << " 1\nLOOKUP_TABLE default\n";
+  for (T x : v) out << x << '\n';
 }
 
 // Reads the fixed layout that write_vtk_snapshot produces, token by token: the VTK library that
@@ -74,10 +79,11 @@ class SnapshotReader {
     return read_vectors(n);
   }
 
-  std::vector<double> read_named_scalars(const std::string& name, std::size_t n) {
+  std::vector<double> read_named_scalars(const std::string& name, std::size_t n,
+                                         const char* type = "double") {
     expect("SCALARS");
     expect(name);
-    expect("double");
+    expect(type);
     expect("1");
     expect("LOOKUP_TABLE");
     expect("default");
@@ -110,8 +116,36 @@ std::vector<double> contact_force_magnitude(const dem::ParticleFrame& frame) {
   return magnitude;
 }
 
+std::vector<double> base_force_magnitude(const dem::ParticleFrame& frame, const VtkBase& base) {
+  std::vector<Eigen::Vector3d> net(base.centres.size(), Eigen::Vector3d::Zero());
+  if (net.empty()) return {};
+  const auto n = static_cast<std::int32_t>(frame.position.size());
+  const auto periodic = [](double delta, double length) {
+    return length > 0.0 ? delta - length * std::round(delta / length) : delta;
+  };
+  for (const auto& c : frame.contacts) {
+    if (c.partner >= 0 || c.i < 0 || c.i >= n) continue;
+    const Eigen::Vector3d partner = frame.position[static_cast<std::size_t>(c.i)] - c.branch;
+    std::size_t nearest = 0;
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t b = 0; b < base.centres.size(); ++b) {
+      Eigen::Vector3d d = partner - base.centres[b];
+      d.x() = periodic(d.x(), frame.box_x);
+      d.z() = periodic(d.z(), frame.box_z);
+      if (d.squaredNorm() < best) {
+        best = d.squaredNorm();
+        nearest = b;
+      }
+    }
+    net[nearest] -= c.force_on_i;
+  }
+  std::vector<double> magnitude(net.size());
+  for (std::size_t b = 0; b < net.size(); ++b) magnitude[b] = net[b].norm();
+  return magnitude;
+}
+
 void write_vtk_snapshot(const dem::ParticleFrame& frame, const std::filesystem::path& path,
-                        const VtkSnapshotOptions& options) {
+                        const VtkSnapshotOptions& options, const VtkBase& base) {
   options.validate();
   const std::size_t n = frame.position.size();
   if (frame.velocity.size() != n || frame.angular_velocity.size() != n ||
@@ -120,8 +154,24 @@ void write_vtk_snapshot(const dem::ParticleFrame& frame, const std::filesystem::
                         ": frame arrays differ in length (position, velocity, angular_velocity, "
                         "radius must all have one entry per particle)");
   }
-  std::vector<double> diameter(n);
-  for (std::size_t k = 0; k < n; ++k) diameter[k] = 2.0 * frame.radius[k];
+  const std::size_t points = n + base.centres.size();
+  std::vector<std::int64_t> id(points);
+  std::vector<int> is_base(points, 0);
+  std::vector<double> diameter(points, 2.0 * base.radius);
+  std::vector<Eigen::Vector3d> velocity(frame.velocity), spin(frame.angular_velocity);
+  velocity.resize(points, Eigen::Vector3d::Zero());
+  spin.resize(points, Eigen::Vector3d::Zero());
+  for (std::size_t k = 0; k < n; ++k) {
+    id[k] = static_cast<std::int64_t>(k);  // frames are in id order (dem::make_frame)
+    diameter[k] = 2.0 * frame.radius[k];
+  }
+  for (std::size_t b = 0; b < base.centres.size(); ++b) {
+    id[n + b] = -1 - static_cast<std::int64_t>(b);
+    is_base[n + b] = 1;
+  }
+  std::vector<double> force = contact_force_magnitude(frame);
+  const std::vector<double> base_force = base_force_magnitude(frame, base);
+  force.insert(force.end(), base_force.begin(), base_force.end());
 
   std::ostringstream out;
   out << std::setprecision(options.precision);
@@ -131,15 +181,18 @@ void write_vtk_snapshot(const dem::ParticleFrame& frame, const std::filesystem::
       << "ASCII\nDATASET POLYDATA\n"
       << "FIELD FieldData 1\nTIME 1 1 double\n"
       << frame.time << '\n';
-  out << "POINTS " << n << " double\n";
+  out << "POINTS " << points << " double\n";
   for (const auto& x : frame.position) out << x.x() << ' ' << x.y() << ' ' << x.z() << '\n';
-  out << "VERTICES " << n << ' ' << 2 * n << '\n';
-  for (std::size_t k = 0; k < n; ++k) out << "1 " << k << '\n';
-  out << "POINT_DATA " << n << '\n';
-  write_vectors(out, "velocity", frame.velocity);
-  write_vectors(out, "angular_velocity", frame.angular_velocity);
+  for (const auto& x : base.centres) out << x.x() << ' ' << x.y() << ' ' << x.z() << '\n';
+  out << "VERTICES " << points << ' ' << 2 * points << '\n';
+  for (std::size_t k = 0; k < points; ++k) out << "1 " << k << '\n';
+  out << "POINT_DATA " << points << '\n';
+  write_scalars(out, "id", id);
+  write_scalars(out, "base", is_base);
+  write_vectors(out, "velocity", velocity);
+  write_vectors(out, "angular_velocity", spin);
   write_scalars(out, "diameter", diameter);
-  write_scalars(out, "contact_force_magnitude", contact_force_magnitude(frame));
+  write_scalars(out, "contact_force_magnitude", force);
 
   std::ofstream file(path, std::ios::binary);
   file << out.str();
@@ -180,6 +233,12 @@ VtkSnapshot read_vtk_snapshot(const std::filesystem::path& path) {
   }
   reader.expect("POINT_DATA");
   if (reader.read_count() != n) reader.fail("POINT_DATA count differs from POINTS");
+  for (double x : reader.read_named_scalars("id", n, "int")) {
+    snapshot.id.push_back(static_cast<std::int64_t>(x));
+  }
+  for (double x : reader.read_named_scalars("base", n, "int")) {
+    snapshot.base.push_back(static_cast<int>(x));
+  }
   snapshot.velocity = reader.read_named_vectors("velocity", n);
   snapshot.angular_velocity = reader.read_named_vectors("angular_velocity", n);
   snapshot.diameter = reader.read_named_scalars("diameter", n);
@@ -198,8 +257,9 @@ void write_vtk_series_index(const std::filesystem::path& path,
 }
 
 VtkSnapshotSeries::VtkSnapshotSeries(std::filesystem::path folder, std::string stem,
-                                     VtkSnapshotOptions options)
-    : folder_(std::move(folder)), stem_(std::move(stem)), options_(options) {
+                                     VtkSnapshotOptions options, VtkBase base)
+    : folder_(std::move(folder)), stem_(std::move(stem)), options_(options),
+      base_(std::move(base)) {
   options_.validate();
   std::filesystem::create_directories(folder_);
 }
@@ -226,7 +286,7 @@ std::filesystem::path VtkSnapshotSeries::write(const dem::ParticleFrame& frame) 
   std::ostringstream name;
   name << stem_ << '_' << std::setw(6) << std::setfill('0') << entries_.size() << ".vtk";
   const auto path = folder_ / name.str();
-  write_vtk_snapshot(frame, path, options_);
+  write_vtk_snapshot(frame, path, options_, base_);
   entries_.push_back({name.str(), frame.time});
   write_vtk_series_index(index_path(), entries_);
   return path;

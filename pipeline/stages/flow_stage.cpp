@@ -155,7 +155,8 @@ db::StageOutputs flow_stage(const StageWork& work) {
   std::unique_ptr<report::VtkSnapshotSeries> snapshots;
   if (vtk.interval > 0.0) {
     snapshots = std::make_unique<report::VtkSnapshotSeries>(
-        vtk_folder(vtk, catalog, work.resolution.key_hash), "flow");
+        vtk_folder(vtk, catalog, work.resolution.key_hash), "flow", report::VtkSnapshotOptions{},
+        report::VtkBase{state.base_position, state.base_radius});
     if (start_time > 0.0) snapshots->keep_until(start_time);
     work.context.log << work.request.title() << ": VTK snapshots every " << vtk.interval << " in "
                      << snapshots->index_path().parent_path().string() << "\n";

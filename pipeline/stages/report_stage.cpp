@@ -88,7 +88,7 @@ StageReport run_report(const StageRequest& request, StageContext& context,
     // The catalog holds this report; its folder was removed or is another: draw it again.
     const report::ReportSummary summary = draw();
     context.log << request.title() << ": up to date; " << page.string() << " was missing, redrawn ("
-                << summary.figures.size() << " figures)\n";
+                << summary.counts() << ")\n";
     return report;
   }
 
@@ -104,7 +104,7 @@ StageReport run_report(const StageRequest& request, StageContext& context,
         {"report_index", store_text_artifact(catalog, "report", bytes.str())});
     catalog.commit_stage(report.execution, outputs);
     context.log << request.title() << ": wrote " << summary.html.string() << " ("
-                << summary.figures.size() << " figures)\n";
+                << summary.counts() << ")\n";
   } catch (const std::exception& error) {
     catalog.mark_failed(report.execution, db::Status::kFailed, error.what());
     throw;

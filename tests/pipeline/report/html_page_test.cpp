@@ -22,14 +22,35 @@ TEST(HtmlPageTest, APanelWithoutDataSaysWhy) {
   panel.plot.no_data_reason = "no profiles";
   section.panels.push_back(panel);
   const auto html = html_page(ReportData{}, {section}, "figures", PlotStyle{});
-  EXPECT_NE(html.find("<img src=\"figures/p1.png\""), std::string::npos);
+  EXPECT_EQ(html.find("<img"), std::string::npos) << "no picture of nothing";
   EXPECT_NE(html.find("no data: no profiles"), std::string::npos);
+}
+
+// In a section with data, the panels without are one line under the figures.
+TEST(HtmlPageTest, PanelsWithoutDataFoldIntoOneLineUnderTheFigures) {
+  FigureSection section{"s", "Section", "caption", {}};
+  Panel drawn{"p1", {}};
+  drawn.plot.title = "Velocity";
+  drawn.plot.series.push_back({"DEM", SeriesStyle::kPoints, 0, 7, {{1.0}, {2.0}}});
+  Panel empty_a{"p2", {}}, empty_b{"p3", {}};
+  empty_a.plot.title = "Pressure";
+  empty_a.plot.no_data_reason = "no 40d layers";
+  empty_b.plot.title = "Shear";
+  empty_b.plot.no_data_reason = "no 20d layers";
+  section.panels = {drawn, empty_a, empty_b};
+  const auto html = html_page(ReportData{}, {section}, "figures", PlotStyle{});
+  EXPECT_NE(html.find("<img src=\"figures/p1.png\""), std::string::npos);
+  EXPECT_EQ(html.find("figures/p2.png"), std::string::npos);
+  EXPECT_NE(html.find("<p class=\"nodata\">Not drawn: Pressure — no data: no 40d layers; Shear — "
+                      "no data: no 20d layers.</p>"),
+            std::string::npos);
 }
 
 TEST(HtmlPageTest, APanelsNotesFollowItsCaption) {
   FigureSection section{"s", "Section", "caption", {}};
   Panel panel{"p1", {}};
   panel.plot.title = "Centre of mass";
+  panel.plot.series.push_back({"DEM", SeriesStyle::kPoints, 0, 7, {{1.0}, {2.0}}});
   panel.plot.notes = {"no steady window, not drawn: θ = 26° (not steady: accelerating)"};
   section.panels.push_back(panel);
   const auto html = html_page(ReportData{}, {section}, "figures", PlotStyle{});

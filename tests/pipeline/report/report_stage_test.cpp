@@ -144,7 +144,8 @@ TEST_F(ReportCommandTest, WritesThePageAndItsFiguresIntoOut) {
   EXPECT_THAT(first.output, HasSubstr("wrote chosen/index.html"));
   const std::string html = read_text(dir_ / "chosen" / "index.html");
   ASSERT_FALSE(html.empty());
-  // Every figure the page shows is a PNG in DIR/figures, and there is one per panel.
+  // Every figure the page shows is a PNG in DIR/figures; an empty catalog draws none, and lists
+  // the paper's panels as lines saying what would fill them.
   const std::regex img("<img src=\"(figures/[^\"]+\\.png)\"");
   std::size_t images = 0;
   for (auto it = std::sregex_iterator(html.begin(), html.end(), img); it != std::sregex_iterator();
@@ -153,8 +154,9 @@ TEST_F(ReportCommandTest, WritesThePageAndItsFiguresIntoOut) {
     ASSERT_GE(png.size(), 8u) << (*it)[1];
     EXPECT_EQ(png.substr(0, 8), "\x89PNG\r\n\x1a\n") << (*it)[1];
   }
-  EXPECT_GE(images, 60u) << "the paper's figures, each a placeholder without data";
-  EXPECT_THAT(first.output, HasSubstr("(" + std::to_string(images) + " figures)"));
+  EXPECT_EQ(images, 0u);
+  EXPECT_THAT(html, HasSubstr("Not in this catalog yet"));
+  EXPECT_THAT(first.output, HasSubstr("(0 figures, "));
   EXPECT_FALSE(std::filesystem::exists(dir_ / "report")) << "--out replaces report.output";
 
   const Outcome again = chuteflow_report("w.json --catalog catalog.db --out chosen");
@@ -166,7 +168,7 @@ TEST_F(ReportCommandTest, WritesThePageAndItsFiguresIntoOut) {
   const Outcome redrawn = chuteflow_report("w.json --catalog catalog.db --out chosen");
   ASSERT_EQ(redrawn.exit_code, 0) << redrawn.output;
   EXPECT_THAT(redrawn.output, HasSubstr("chosen/index.html was missing, redrawn"));
-  EXPECT_THAT(redrawn.output, HasSubstr("(" + std::to_string(images) + " figures)"));
+  EXPECT_THAT(redrawn.output, HasSubstr("(0 figures, "));
   EXPECT_TRUE(std::filesystem::exists(dir_ / "chosen" / "index.html"));
 }
 

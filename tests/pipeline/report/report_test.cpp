@@ -125,8 +125,8 @@ TEST_F(FullReportTest, EveryFigureIsADrawnPng) {
   }
 }
 
-TEST_F(EmptyReportTest, HasThePapersFiguresAsNoDataPlaceholders) {
-  // The same panels as a report with every kind of data.
+TEST_F(EmptyReportTest, ListsThePapersPanelsWithoutDrawingThem) {
+  // The same panels as a report with every kind of data, each with its reason and no PNG.
   std::set<std::string> expected, written;
   for (const auto& section : build_figures(testing::synthetic_report_data(), ReportOptions())) {
     for (const auto& panel : section.panels) expected.insert(panel.id);
@@ -134,22 +134,20 @@ TEST_F(EmptyReportTest, HasThePapersFiguresAsNoDataPlaceholders) {
   for (const auto& f : summary_->figures) written.insert(f.id);
   EXPECT_EQ(written, expected);
   for (const auto& f : summary_->figures) {
-    SCOPED_TRACE(f.file);
+    SCOPED_TRACE(f.id);
     EXPECT_FALSE(f.has_data);
     EXPECT_FALSE(f.no_data_reason.empty());
-    const auto facts = inspect_png(*dir_ / f.file);
-    ASSERT_TRUE(facts.signature_ok);
-    ASSERT_TRUE(facts.decoded) << facts.decode_error;
-    EXPECT_GE(facts.distinct_colours, kMinColours) << "placeholder text is antialiased";
-    EXPECT_GE(facts.non_white_fraction, kMinInk);
-    EXPECT_EQ(facts.chromatic_pixels, 0u) << "a placeholder draws no data series";
+    EXPECT_TRUE(f.file.empty());
   }
+  EXPECT_TRUE(std::filesystem::is_empty(*dir_ / kFigureFolder));
 }
 
 void expect_page_references_every_figure(const ReportSummary& summary) {
   const auto html = read_text(summary.html);
   std::set<std::string> expected;
-  for (const auto& f : summary.figures) expected.insert(f.file);
+  for (const auto& f : summary.figures) {
+    if (f.has_data) expected.insert(f.file);
+  }
   EXPECT_EQ(image_sources(html), expected);
 }
 
@@ -160,12 +158,18 @@ TEST_F(EmptyReportTest, ThePageReferencesEveryFigure) {
   expect_page_references_every_figure(*summary_);
 }
 
-TEST_F(EmptyReportTest, ThePageSaysWhyAFigureHasNoData) {
+TEST_F(EmptyReportTest, ThePageFoldsEachSectionWithoutDataIntoOneLine) {
   const auto html = read_text(summary_->html);
   for (const auto& f : summary_->figures) {
-    EXPECT_NE(html.find("no data: " + html_escape(f.no_data_reason)), std::string::npos)
-        << f.no_data_reason;
+    EXPECT_NE(html.find(html_escape(f.no_data_reason)), std::string::npos) << f.no_data_reason;
   }
+  std::set<std::string> sections;
+  for (const auto& f : summary_->figures) sections.insert(f.section_id);
+  std::size_t lines = 0;
+  for (auto at = html.find("<li id=\""); at != std::string::npos; at = html.find("<li id=\"", at + 1))
+    ++lines;
+  EXPECT_EQ(lines, sections.size());
+  EXPECT_THAT(html, ::testing::HasSubstr("Not in this catalog yet"));
   EXPECT_THAT(html, ::testing::HasSubstr("No runs in the catalog."));
   // The paper's parameters are listed even with nothing fitted.
   EXPECT_THAT(html, ::testing::HasSubstr("<td>not fitted</td><td>1.002</td>"));
@@ -182,6 +186,19 @@ TEST_F(FullReportTest, ThePageListsRunsWithStatusAndSpeed) {
   const auto html = read_text(summary_->html);
   EXPECT_THAT(html, ::testing::HasSubstr("status-failed"));
   EXPECT_THAT(html, ::testing::HasSubstr("<td>1.9e+06</td>"));
+}
+
+// The user's flows (the bulk table with the warnings) come before the paper's figures.
+TEST_F(FullReportTest, TheUsersFlowsAndWarningsComeFirst) {
+  const auto html = read_text(summary_->html);
+  const auto flows = html.find("<section id=\"flows\">");
+  const auto warnings = html.find("<h3>Warnings</h3>");
+  const auto first_figure = html.find("<figure>");
+  ASSERT_NE(flows, std::string::npos);
+  ASSERT_NE(warnings, std::string::npos);
+  EXPECT_LT(flows, first_figure);
+  EXPECT_LT(warnings, first_figure);
+  EXPECT_THAT(html, ::testing::HasSubstr("flow failed: interrupted"));
 }
 
 TEST(ReportOptionsTest, RejectsOutOfBoundsOptionsNamingTheField) {
@@ -206,7 +223,7 @@ TEST(ReportGnuplotTest, AMissingGnuplotIsATypedError) {
   ReportOptions options;
   options.gnuplot_executable = "chuteflow-no-such-gnuplot";
   const auto dir = fresh_dir("missing-gnuplot");
-  EXPECT_THROW(write_report(ReportData{}, dir, options), GnuplotError);
+  EXPECT_THROW(write_report(testing::synthetic_report_data(), dir, options), GnuplotError);
   std::filesystem::remove_all(dir);
 }
 

@@ -103,7 +103,8 @@ ReportData synthetic_report_data() {
       const double h = c.height * 0.595 / phi;
       const double ke = 2.0 + 9.0 * (theta - 22.0);
       const double frequency = 0.17 - 0.003 * (theta - 22.0) * (theta > 29 ? 1.0 : 0.3);
-      data.runs.push_back({l, "flow", theta > 41 ? "failed" : "done", 800.0 + 40.0 * theta, 1.9e6});
+      data.runs.push_back({l, "flow", theta > 41 ? "failed" : "done", 800.0 + 40.0 * theta, 1.9e6,
+                           theta > 41 ? "interrupted" : ""});
 
       FlowSeries s;
       s.label = l;
@@ -133,7 +134,8 @@ ReportData synthetic_report_data() {
                                  mk(local_i, laws[0].values) * (1.0 + 0.01 * noise(random)),
                                  phi_law(local_i, laws[1].values) + 0.003 * noise(random),
                                  n1_law(local_i, laws[2].values) + 0.01 * noise(random),
-                                 n2_law(local_i, laws[3].values) + 0.01 * noise(random)});
+                                 n2_law(local_i, laws[3].values) + 0.01 * noise(random),
+                                 0.03 * local_i, 0.005, 0.002, 0.01, 0.01});
       }
 
       Profile dem;
@@ -182,7 +184,7 @@ ReportData synthetic_report_data() {
                            (std::string(model) == "jfp" ? 0.95 : 1.0);
           const double phi = phi_law(i, laws[1].values);
           data.predictions.push_back({std::string("all/") + model, model, with, theta, height, i,
-                                      phi, height * 0.595 / phi});
+                                      phi, height * 0.595 / phi, ""});
         }
       }
     }
@@ -191,7 +193,8 @@ ReportData synthetic_report_data() {
   for (double theta = 22.0; theta <= 38.0; theta += 2.0) {
     const double i = 0.9 * bulk_inertial_number(theta);
     const double phi = phi_law(i, laws[1].values);
-    data.predictions.push_back({"patro2024", "mk", true, theta, 40.0, i, phi, 40.0 * 0.595 / phi});
+    data.predictions.push_back({"patro2024", "mk", true, theta, 40.0, i, phi, 40.0 * 0.595 / phi,
+                                theta > 38 ? "outside the calibrated range (theta > 38)" : ""});
   }
   for (const char* quantity : {"I", "phi", "mu", "N1/P", "N2/P"}) {
     for (int k = 0; k < 12; ++k) {

@@ -49,6 +49,36 @@ TEST(VtkWriterTest, NetContactForceActsOnBothPartners) {
   EXPECT_DOUBLE_EQ(f[2], 0.0);
 }
 
+// The base spheres follow the particles: ids -1 - b, flagged, at rest, each with the force of the
+// base contacts whose partner centre is nearest to it (across the periodic x boundary too).
+TEST(VtkWriterTest, BaseSpheresFollowTheParticlesWithIdsAndTheirForces) {
+  dem::ParticleFrame frame;
+  frame.box_x = frame.box_z = 4.0;
+  frame.position = {{0.2, 1.5, 1.0}, {3.0, 1.4, 3.0}};
+  frame.velocity = {{1.0, 0.0, 0.0}, {2.0, 0.0, 0.0}};
+  frame.angular_velocity.assign(2, Eigen::Vector3d::Zero());
+  frame.radius = {0.5, 0.5};
+  // Particle 0 rests on base sphere 1 (centre (3, 0, 1), across x = 0), particle 1 on sphere 0.
+  frame.contacts.push_back({0, -1, Eigen::Vector3d(1.2, 1.5, 0.0), Eigen::Vector3d(0.0, 3.0, 4.0)});
+  frame.contacts.push_back({1, -1, Eigen::Vector3d(2.0, 1.4, 2.0), Eigen::Vector3d(0.0, 1.0, 0.0)});
+  const VtkBase base{{{1.0, 0.0, 1.0}, {3.0, 0.0, 1.0}, {1.0, 0.0, 3.0}}, 1.0};
+  const auto force = base_force_magnitude(frame, base);
+  EXPECT_EQ(force, (std::vector<double>{1.0, 5.0, 0.0}));
+
+  const auto path = temp_path("base.vtk");
+  write_vtk_snapshot(frame, path, {17}, base);
+  const auto back = read_vtk_snapshot(path);
+  EXPECT_EQ(back.id, (std::vector<std::int64_t>{0, 1, -1, -2, -3}));
+  EXPECT_EQ(back.base, (std::vector<int>{0, 0, 1, 1, 1}));
+  EXPECT_EQ(back.position[3], base.centres[1]);
+  EXPECT_EQ(back.diameter, (std::vector<double>{1.0, 1.0, 2.0, 2.0, 2.0}));
+  EXPECT_EQ(back.velocity[0], frame.velocity[0]);
+  EXPECT_EQ(back.velocity[2], Eigen::Vector3d::Zero());
+  EXPECT_EQ(back.contact_force_magnitude[2], 1.0);
+  EXPECT_EQ(back.contact_force_magnitude[3], 5.0);
+  std::filesystem::remove(path);
+}
+
 TEST(VtkWriterTest, RoundTripsToTheWrittenPrecision) {
   const auto frame = random_frame(200, 7);
   const auto path = temp_path("round-trip.vtk");

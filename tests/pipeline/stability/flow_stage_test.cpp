@@ -81,11 +81,23 @@ TEST_F(FlowStage, WritesVtkSnapshotsThatParseBackWithContactForces) {
     EXPECT_NEAR(entry.at("time").get<double>(), 5.0 * static_cast<double>(k), 1e-2);
     const report::VtkSnapshot snapshot =
         report::read_vtk_snapshot(folder / entry.at("name").get<std::string>());
-    ASSERT_EQ(snapshot.position.size(), 180u);
-    ASSERT_EQ(snapshot.diameter.size(), 180u);
-    ASSERT_EQ(snapshot.contact_force_magnitude.size(), 180u);
+    // The 180 grains in id order, then the base spheres (y = 0, ids -1, -2, ...).
+    ASSERT_GT(snapshot.position.size(), 180u);
+    ASSERT_EQ(snapshot.diameter.size(), snapshot.position.size());
+    ASSERT_EQ(snapshot.id.size(), snapshot.position.size());
+    int base_loaded = 0;
+    for (std::size_t i = 0; i < snapshot.position.size(); ++i) {
+      const bool base = i >= 180;
+      EXPECT_EQ(snapshot.base[i], base ? 1 : 0) << i;
+      EXPECT_EQ(snapshot.id[i], base ? -1 - static_cast<std::int64_t>(i - 180)
+                                     : static_cast<std::int64_t>(i));
+      if (!base) continue;
+      EXPECT_EQ(snapshot.position[i].y(), 0.0);
+      if (snapshot.contact_force_magnitude[i] > 0.0) ++base_loaded;
+    }
+    EXPECT_GT(base_loaded, 0) << "the bed rests on the base: some base sphere carries a force";
     int loaded = 0;
-    for (std::size_t i = 0; i < snapshot.diameter.size(); ++i) {
+    for (std::size_t i = 0; i < 180; ++i) {
       // Polydispersity 0.05 of the default scene: diameters within 10 % of d.
       EXPECT_NEAR(snapshot.diameter[i], 1.0, 0.1);
       EXPECT_TRUE(std::isfinite(snapshot.contact_force_magnitude[i]));
@@ -96,7 +108,7 @@ TEST_F(FlowStage, WritesVtkSnapshotsThatParseBackWithContactForces) {
     EXPECT_GT(loaded, 150) << "snapshot " << k << " carries no contact forces";
     if (k > 0) {
       double mean_vx = 0.0;
-      for (const auto& v : snapshot.velocity) mean_vx += v.x() / 180.0;
+      for (std::size_t i = 0; i < 180; ++i) mean_vx += snapshot.velocity[i].x() / 180.0;
       EXPECT_GT(mean_vx, 0.0) << "at 25 deg the layer moves down the slope (+x)";
     }
   }
