@@ -37,3 +37,10 @@ target_compile_definitions(pipeline_end_to_end_test PRIVATE
 add_dependencies(pipeline_end_to_end_test chuteflow settle flow sample fit predict)
 
 add_subdirectory(stability)
+
+# docs/workflow-fields.md is generated from the code that validates the keys: the test fails when
+# it is stale (regenerate: build/bin/workflow_fields > docs/workflow-fields.md).
+add_executable(workflow_fields workflow_fields.cpp)
+target_link_libraries(workflow_fields PRIVATE chuteflow::pipeline chuteflow::options)
+add_test(NAME docs_workflow_fields_test
+  COMMAND workflow_fields --check ${PROJECT_SOURCE_DIR}/docs/workflow-fields.md)
