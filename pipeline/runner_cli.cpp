@@ -43,7 +43,7 @@ double load_average() {
 struct RunFlags {
   std::string workflow;
   std::string catalog = "chuteflow.db";
-  int jobs = 1;
+  int jobs = 0;  // 0: the machine's cores
   bool dry_run = false;
   std::string executor = "local";
   SlurmSpec slurm;  // command-line overrides of the workflow's "slurm" section
@@ -120,12 +120,42 @@ int run_exit_code(const RunSummary& summary, int unstable) {
   return unstable > 0 ? kExitUnstable : kExitOk;
 }
 
-int command_run(const RunFlags& flags, const char* argv0) {
+/// A dry run changes nothing: without a catalog it plans against an empty one in a temporary
+/// folder, removed when the run ends.
+class DryRunCatalog {
+ public:
+  DryRunCatalog(const std::filesystem::path& catalog, bool dry_run) : path_(catalog) {
+    if (!dry_run || std::filesystem::exists(catalog)) return;
+    std::string pattern =
+        (std::filesystem::temp_directory_path() / "chuteflow-dry-run-XXXXXX").string();
+    if (mkdtemp(pattern.data()) == nullptr) {
+      throw std::runtime_error("cannot create a temporary folder for the dry run");
+    }
+    scratch_ = pattern;
+    path_ = scratch_ / "empty.db";
+  }
+  ~DryRunCatalog() {
+    std::error_code ignored;
+    if (!scratch_.empty()) std::filesystem::remove_all(scratch_, ignored);
+  }
+  DryRunCatalog(const DryRunCatalog&) = delete;
+  DryRunCatalog& operator=(const DryRunCatalog&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+  std::filesystem::path scratch_;
+};
+
+int command_run(RunFlags flags, const char* argv0) {
   const Workflow workflow = load_workflow(flags.workflow);
   const Plan plan = build_plan(workflow);
   validate_plan(plan, flags.workflow);
-  if (flags.jobs < 1) throw InputError("--jobs = " + std::to_string(flags.jobs) + ": must be >= 1");
-  db::Catalog catalog = db::Catalog::open(flags.catalog);
+  if (flags.jobs < 0) throw InputError("--jobs = " + std::to_string(flags.jobs) + ": must be >= 1");
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (flags.jobs == 0) flags.jobs = cores;  // the default: the machine's cores
+  const DryRunCatalog catalog_file(flags.catalog, flags.dry_run);
+  db::Catalog catalog = db::Catalog::open(catalog_file.path());
   if (!flags.dry_run) {
     for (const db::Execution& stale : catalog.recover_stale()) {
       std::cout << "recovered an interrupted " << stale.key.stage << " execution " << stale.id.value
@@ -140,7 +170,6 @@ int command_run(const RunFlags& flags, const char* argv0) {
             << flags.catalog << (flags.dry_run ? " — dry run" : "") << "\n";
   print_plan(std::cout, plan, resolutions);
 
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   InvocationSettings settings;
   settings.bin_dir = own_directory(argv0);
   settings.catalog = std::filesystem::absolute(flags.catalog);
@@ -169,7 +198,8 @@ int command_run(const RunFlags& flags, const char* argv0) {
   if (flags.dry_run) {
     std::cout << "commands ("
               << (slurm ? "sbatch" : std::to_string(flags.jobs) + " job(s) at a time") << ", "
-              << settings.threads << " thread(s) each):\n";
+              << settings.threads << " thread(s) each; the request files they name are written "
+              << "when the workflow runs):\n";
     run_plan(plan, resolutions, *executor, settings, true, std::cout);
     const std::vector<std::string> submissions = executor->describe_submissions();
     if (!submissions.empty()) std::cout << "submissions (J<n>: the job id sbatch would print):\n";
@@ -301,13 +331,19 @@ int command_report(const RunFlags& flags, const std::string& request_file,
 
 int chuteflow_main(int argc, char** argv) {
   CLI::App app("chuteflow: the make-style workflow runner over the catalog", "chuteflow");
+  app.set_version_flag("--version", version_text());
+  app.footer("Example: chuteflow run workflows/quickstart.json   (then: chuteflow status, "
+             "chuteflow query bulk, chuteflow report)");
   app.require_subcommand(1);
   RunFlags flags;
   CLI::App* run = app.add_subcommand("run", "run a workflow: only what is not up to date runs");
   run->add_option("workflow", flags.workflow, "workflow JSON (workflows/*.json)")->required();
-  run->add_option("--catalog", flags.catalog, "the catalog file; default ./chuteflow.db");
-  run->add_option("--jobs", flags.jobs, "stages run in parallel (threads each: cores / jobs)");
-  run->add_flag("--dry-run", flags.dry_run, "print the plan and the commands; run nothing");
+  run->footer("Example: chuteflow run workflows/quickstart.json --dry-run");
+  run->add_option("--catalog", flags.catalog, "the catalog file")->capture_default_str();
+  run->add_option("--jobs", flags.jobs,
+                  "stages run in parallel, each with cores / jobs threads; default: one per core");
+  run->add_flag("--dry-run", flags.dry_run,
+                "print the plan and the commands; run nothing, write nothing");
   run->add_option("--executor", flags.executor, "local or slurm")
       ->check(CLI::IsMember({"local", "slurm"}));
   run->add_option("--partition", flags.slurm.partition, "slurm: sbatch --partition");

@@ -9,6 +9,7 @@
 #include "pipeline/stages/stage_runner.h"
 
 #include "db/catalog.h"
+#include "dem/version.h"
 
 #include <CLI/CLI.hpp>
 
@@ -146,7 +147,9 @@ int run(const StageDeclaration& stage, const CommonOptions& common, const StageF
   for (const db::Catalog& reader : readers) catalogs.add_fallback(reader);
 
   const StageRequest request = build_request(stage, common, flags, catalogs);
-  StageContext context{catalogs, common.threads, std::cout, is_terminal(stdout)};
+  // With --json stdout holds the JSON alone: the status lines go to stderr.
+  std::ostream& log = flags.json ? std::cerr : std::cout;
+  StageContext context{catalogs, common.threads, log, is_terminal(flags.json ? stderr : stdout)};
   const StageReport report = run_stage(request, context);
   if (flags.json) {
     const std::vector<std::byte> bytes =
@@ -164,6 +167,10 @@ int run(const StageDeclaration& stage, const CommonOptions& common, const StageF
 
 }  // namespace
 
+std::string version_text() {
+  return "chuteflow " CHUTEFLOW_VERSION " (engine " + std::string(dem::engine_version()) + ")";
+}
+
 int stage_main(std::string_view name, int argc, char** argv) {
   const StageDeclaration* found = find_stage(name);
   if (found == nullptr || found->add_options == nullptr) {
@@ -172,18 +179,27 @@ int stage_main(std::string_view name, int argc, char** argv) {
   }
   const StageDeclaration& stage = *found;
   CLI::App app(std::string(stage.description), std::string(stage.name));
+  app.set_version_flag("--version", version_text());
+  app.option_defaults()->always_capture_default();
+  if (!stage.example.empty()) app.footer("Example: " + std::string(stage.example));
   CommonOptions common;
   StageFlags flags;
-  app.add_option("--catalog", common.catalog, "the catalog file (SQLite); default ./chuteflow.db");
+  app.add_option("--catalog", common.catalog, "the catalog file (SQLite)");
   app.add_option("--threads", common.threads,
-                 "threads of the engine (results do not depend on it)");
+                 stage.runs_simulation
+                     ? "threads of the engine (results do not depend on it)"
+                     : "unused: this stage runs no simulation (accepted like every stage)");
+  // What the workflow runner and cluster jobs pass: not for a user, so not in --help.
   app.add_option("--request", common.request_file,
-                 "a stage request file (JSON, as the workflow runner writes it) instead of flags");
+                 "a stage request file (JSON, as the workflow runner writes it) instead of flags")
+      ->group("");
   app.add_option("--shard", common.shard,
                  "write to this per-job catalog shard instead of --catalog (cluster jobs); "
-                 "--catalog is then only read");
+                 "--catalog is then only read")
+      ->group("");
   app.add_option("--read-catalog", common.read_catalogs,
-                 "further catalogs (shards of upstream jobs) to read inputs from");
+                 "further catalogs (shards of upstream jobs) to read inputs from")
+      ->group("");
   stage.add_options(app, flags);
   if (!stage.printed_artifact.empty()) {
     app.add_flag("--json", flags.json,

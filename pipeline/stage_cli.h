@@ -6,9 +6,13 @@
 
 #include "pipeline/exit_codes.h"
 
+#include <string>
 #include <string_view>
 
 namespace chuteflow::pipeline {
+
+/// What `--version` prints: "chuteflow 0.1.0 (engine 0.1.0+dem.8)".
+std::string version_text();
 
 /// The main of the stage executable `name` (a registry name with options of its own).
 int stage_main(std::string_view name, int argc, char** argv);

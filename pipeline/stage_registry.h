@@ -66,6 +66,7 @@ struct StageDeclaration {
   /// Checks the resolved inputs before anything is recorded (bad input, not a failed run);
   /// nullptr when any resolved inputs will do.
   void (*check_inputs)(const StageRequest& request, const Resolution& resolution) = nullptr;
+  std::string_view example = {};  // one command line, the last line of its --help
   /// The stage executable's own options and how they make a request; nullptr: no executable of
   /// its own (the report is `chuteflow report`).
   void (*add_options)(CLI::App& app, StageFlags& flags) = nullptr;
