@@ -10,6 +10,7 @@
 #include "pipeline/stage_cli.h"
 #include "pipeline/stage_registry.h"
 #include "pipeline/state_export.h"
+#include "pipeline/report/catalog_loader.h"
 #include "pipeline/stages/report_stage.h"
 #include "pipeline/stages/stage_configs.h"
 #include "pipeline/workflow.h"
@@ -27,6 +28,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <sstream>
 #include <thread>
 
 namespace chuteflow::pipeline {
@@ -244,6 +246,17 @@ int command_run(RunFlags flags, const char* argv0) {
   return run_exit_code(summary, report_unstable(plan, after));
 }
 
+/// "largest overlap 0.0412 d, 0.3 % of contact-steps > 0.05 d, 0 % > 0.1 d, fastest impact 11.5
+/// sqrt(g d)": a flow's contact figures (docs/stability.md), for its status line.
+std::string contact_text(const report::ContactFigures& c) {
+  std::ostringstream out;
+  out << std::setprecision(3) << "largest overlap " << c.max_overlap << " d, "
+      << 100.0 * c.above_5_percent << " % of contact-steps > 0.05 d, "
+      << 100.0 * c.above_10_percent << " % > 0.1 d, fastest impact " << c.max_impact_speed
+      << " sqrt(g d)";
+  return out.str();
+}
+
 int command_status(const RunFlags& flags) {
   const Workflow workflow = load_workflow(flags.workflow);
   const Plan plan = build_plan(workflow);
@@ -281,6 +294,11 @@ int command_status(const RunFlags& flags) {
     }
     std::cout << std::setw(10) << stage_name(node.request.stage) << std::setw(44)
               << node.request.label << state << "\n";
+    if (node.request.stage == StageKind::flow && resolution.existing) {
+      const auto contacts =
+          report::contact_figures(catalog->scalars(resolution.existing->execution.id));
+      if (contacts) std::cout << std::setw(10) << "" << contact_text(*contacts) << "\n";
+    }
   }
   return kExitOk;
 }

@@ -488,6 +488,22 @@ void complete_predicted_profiles(const std::vector<LawSource>& sources, ReportDa
 
 }  // namespace
 
+std::optional<ContactFigures> contact_figures(const std::vector<db::NamedValue>& scalars) {
+  const auto max_overlap = scalar(scalars, "max_overlap");
+  if (!max_overlap) return std::nullopt;
+  const auto value = [&](const char* name) {
+    const auto s = scalar(scalars, name);
+    return s ? s->value : kMissing;
+  };
+  ContactFigures figures;
+  figures.max_overlap = max_overlap->value;
+  figures.above_5_percent = value("overlap_above_5_percent");
+  figures.above_10_percent = value("overlap_above_10_percent");
+  figures.max_impact_speed = value("max_impact_speed");
+  figures.contact_steps = value("contact_steps");
+  return figures;
+}
+
 ReportData load_report_data(const db::Catalog& catalog, const ReportFilter& filter) {
   ReportData data;
   data.title = filter.title;
@@ -506,6 +522,13 @@ ReportData load_report_data(const db::Catalog& catalog, const ReportFilter& filt
     // it has no steady window.
     if (e.key.stage == "sample" && has_flow_outcome(e.status) && e.status != db::Status::kDone) {
       load_series(catalog, runs, e, data);
+    }
+    if (e.key.stage == "flow") {
+      if (auto figures = contact_figures(catalog.scalars(e.id))) {
+        figures->label = runs.label(e);
+        figures->label.run_id = std::to_string(e.id.value);
+        data.contacts.push_back(std::move(*figures));
+      }
     }
     if (e.status != db::Status::kDone) continue;
     if (e.key.stage == "sample") load_sample(catalog, runs, e, data);

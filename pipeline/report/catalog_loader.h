@@ -4,6 +4,8 @@
 //
 // What each record is read from (see docs/report.md for the names):
 //   runs         every execution: stage, status, wall time, particle-steps/s
+//   contacts     every flow's scalars max_overlap, overlap_above_5_percent,
+//                overlap_above_10_percent, max_impact_speed, contact_steps
 //   series       the flow's time series "flow": t, ke, y_com (and h_bulk if it has one), for
 //                every sample that judged its flow (done, accelerating, arrested); h_bulk from
 //                the sample's series "sample"; the steady window from its "sample_result"
@@ -22,7 +24,7 @@
 #include "db/catalog.h"
 
 #include <filesystem>
-
+#include <optional>
 #include <vector>
 
 namespace chuteflow::pipeline::report {
@@ -34,6 +36,10 @@ struct ReportFilter {
   /// The accuracy study's accuracy_points.json (accuracy_points.h); empty or absent: none.
   std::filesystem::path accuracy_points;
 };
+
+/// A flow's contact figures from its scalars; none when it stored none (a catalog older than
+/// these scalars). The label is left to the caller.
+std::optional<ContactFigures> contact_figures(const std::vector<db::NamedValue>& scalars);
 
 ReportData load_report_data(const db::Catalog& catalog, const ReportFilter& filter = {});
 

@@ -62,6 +62,13 @@ std::string box_text(const RunLabel& l) {
   return number(l.box_x) + " × " + number(l.box_z);
 }
 
+// The columns that say which flow a row is: θ, layer height, base.
+constexpr const char* kLabelHeaders = "<th>θ [°]</th><th>L<sub>y</sub> [d]</th><th>base [d]</th>";
+
+std::string label_cells(const RunLabel& l) {
+  return cell(number(l.theta_deg)) + cell(number(l.layer_height)) + cell(box_text(l));
+}
+
 bool has_data(const FigureSection& section) {
   return std::any_of(section.panels.begin(), section.panels.end(),
                      [](const Panel& p) { return p.plot.has_data(); });
@@ -222,9 +229,8 @@ std::vector<const T*> by_label(const std::vector<T>& rows) {
 std::string bulk_table(const ReportData& data) {
   if (data.bulk.empty()) return "<p>No steady-state bulk averages in the catalog.</p>\n";
   std::ostringstream out;
-  out << "<div class=\"wide\"><table>\n<tr><th>θ [°]</th><th>L<sub>y</sub> [d]</th><th>base "
-         "[d]</th>"
-         "<th>I</th><th>φ</th><th>μ</th><th>N<sub>1</sub>/P</th><th>N<sub>2</sub>/P</th>"
+  out << "<div class=\"wide\"><table>\n<tr>" << kLabelHeaders
+      << "<th>I</th><th>φ</th><th>μ</th><th>N<sub>1</sub>/P</th><th>N<sub>2</sub>/P</th>"
          "<th>h<sub>bulk</sub> [d]</th><th>v<sub>slip</sub> [√(gd)]</th>"
          "<th>KE [mgd]</th><th>T<sub>95</sub> [√(d/g)]</th><th class=\"text\">run</th></tr>\n";
   for (const auto* b : by_label(data.bulk)) {
@@ -236,8 +242,7 @@ std::string bulk_table(const ReportData& data) {
     const auto ratio = [&](double RheologyPoint::*value, double RheologyPoint::*error) {
       return known ? with_error({(*point).*value, (*point).*error}) : std::string("—");
     };
-    out << "<tr>" << cell(number(b->label.theta_deg)) << cell(number(b->label.layer_height))
-        << cell(box_text(b->label)) << cell(with_error(b->inertial_number))
+    out << "<tr>" << label_cells(b->label) << cell(with_error(b->inertial_number))
         << cell(with_error(b->solids_fraction))
         << cell(ratio(&RheologyPoint::mu, &RheologyPoint::mu_err))
         << cell(ratio(&RheologyPoint::n1_over_p, &RheologyPoint::n1_over_p_err))
@@ -245,6 +250,37 @@ std::string bulk_table(const ReportData& data) {
         << cell(with_error(b->bulk_height))
         << cell(with_error(b->slip_velocity)) << cell(with_error(b->kinetic_energy))
         << cell(number(b->t95)) << cell(html_escape(b->label.run_id), true) << "</tr>\n";
+  }
+  out << "</table></div>\n";
+  return out.str();
+}
+
+// A share of contact-steps in percent.
+std::string percent(double share) {
+  return std::isfinite(share) ? number(100.0 * share, 3) + " %" : "—";
+}
+
+// Each flow's overlap figures, with what they mean for the stiffness sensitivity.
+std::string contact_table(const ReportData& data) {
+  if (data.contacts.empty()) return "";
+  std::ostringstream out;
+  out << "<h3>Overlaps and impacts</h3>\n<p class=\"caption\">How deep the grains overlapped "
+         "in each flow, over all its contact-steps. Deep overlaps at fast impacts are Hertz's law, "
+         "not a failure (at E = 10<sup>7</sup> Pa a grain hitting a base sphere at 40 √(gd) "
+         "overlaps it by 0.1 d), but such a grain is softer than a rigid one: at a given impact "
+         "speed the overlap scales as E<sup>−2/5</sup>. The larger the shares above 0.05 d and "
+         "0.1 d, the more I and φ depend on the stiffness; to measure it, rerun one angle at a "
+         "ten times stiffer E (overlaps about 2.5 times smaller) and compare "
+         "(docs/stability.md).</p>\n"
+      << "<div class=\"wide\"><table>\n<tr>" << kLabelHeaders
+      << "<th>largest overlap [d]</th><th>contact-steps &gt; 0.05 d</th>"
+         "<th>&gt; 0.1 d</th><th>fastest impact [√(gd)]</th><th>contact-steps</th>"
+         "<th class=\"text\">flow run</th></tr>\n";
+  for (const auto* c : by_label(data.contacts)) {
+    out << "<tr>" << label_cells(c->label) << cell(number(c->max_overlap, 3))
+        << cell(percent(c->above_5_percent)) << cell(percent(c->above_10_percent))
+        << cell(number(c->max_impact_speed, 3)) << cell(number(c->contact_steps, 3))
+        << cell(html_escape(c->label.run_id), true) << "</tr>\n";
   }
   out << "</table></div>\n";
   return out.str();
@@ -393,7 +429,7 @@ std::string html_page(const ReportData& data, const std::vector<FigureSection>& 
       << "</ol></nav>\n"
       << "<section id=\"flows\">\n<h2>Your flows</h2>\n<p class=\"caption\">The steady bulk "
          "averages of each sampled run, ± one standard error.</p>\n"
-      << bulk_table(data) << warnings_html(data) << "<details id=\"runs\"><summary>All "
+      << bulk_table(data) << warnings_html(data) << contact_table(data) << "<details id=\"runs\"><summary>All "
       << data.runs.size() << " stage runs</summary>\n"
       << run_table(data) << "</details>\n</section>\n"
       << figures_html(sections, figure_folder, style)

@@ -50,6 +50,17 @@ struct FlowSeries {
   std::vector<double> bulk_height_time;
 };
 
+/// The accuracy figures of one flow's contacts (the flow stage's scalars): how far the grains
+/// overlapped, which says how much its results depend on the contact stiffness.
+struct ContactFigures {
+  RunLabel label;                          // run_id: the flow's execution
+  double max_overlap = kMissing;           // the deepest overlap [d]
+  double above_5_percent = kMissing;       // share of contact-steps overlapping more than 0.05 d
+  double above_10_percent = kMissing;      // more than 0.1 d
+  double max_impact_speed = kMissing;      // fastest normal impact [sqrt(g d)]
+  double contact_steps = kMissing;         // contact evaluations the shares are of
+};
+
 /// A value with its standard error (NaN when unknown).
 struct Measured {
   double value = kMissing;
@@ -161,6 +172,7 @@ struct ReportData {
   std::string title = "chuteflow report";
   std::vector<RunRecord> runs;
   std::vector<FlowSeries> series;
+  std::vector<ContactFigures> contacts;  // one per flow that stored them
   std::vector<BulkRow> bulk;
   std::vector<RheologyPoint> rheology;
   std::vector<LawFit> fits;

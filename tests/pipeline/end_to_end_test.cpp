@@ -143,6 +143,16 @@ TEST_F(EndToEnd, SecondRunIsUpToDateAndAKilledFlowResumesBitForBit) {
                                         "no bulk region"}),
               ::testing::Contains(rows[0].at("status").get<std::string>()));
   EXPECT_EQ(rows[0].at("status") == "steady", !rows[0].at("I").is_null()) << rows.dump();
+  // status shows the flow's overlaps beside its state.
+  ASSERT_EQ(wait_for(start(CHUTEFLOW_BIN_DIR "/chuteflow status tiny.json --catalog a.db",
+                           "status.log")),
+            0);
+  EXPECT_THAT(text("status.log"), ::testing::ContainsRegex(
+                                      "flow +theta_deg=24 +up to date \\(done, execution [0-9]+\\)\n"
+                                      " +largest overlap [0-9.e-]+ d, [0-9.e-]+ % of contact-steps "
+                                      "> 0.05 d, [0-9.e-]+ % > 0.1 d, fastest impact [0-9.e-]+ "
+                                      "sqrt\\(g d\\)\n"))
+      << text("status.log");
   ASSERT_EQ(run("a.db", "a2.log"), 0) << text("a2.log");
   EXPECT_THAT(text("a2.log"), HasSubstr("everything is up to date"));
   EXPECT_THAT(text("a2.log"), ::testing::Not(HasSubstr("started")));

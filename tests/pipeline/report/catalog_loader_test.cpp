@@ -63,7 +63,13 @@ TEST_F(CatalogLoaderTest, ReadsRunsSeriesBulkProfilesSpectraFitsAndPredictions) 
                                {"ke", {0.0, 3.0, 4.0}},
                                {"y_com", {10.0, 10.5, 10.4}},
                                {"surface_height", {20.0, 21.0, 20.5}}}});
-  run(catalog, "flow", {{"theta_deg", 26.0}}, {}, flow);
+  flow.scalars = {{"steps", {1000.0, 0.0}},
+                  {"max_overlap", {0.0412, 0.0}},
+                  {"overlap_above_5_percent", {0.0, 0.0}},
+                  {"overlap_above_10_percent", {0.0, 0.0}},
+                  {"max_impact_speed", {11.5, 0.0}},
+                  {"contact_steps", {2.5e6, 0.0}}};
+  const auto flow_id = run(catalog, "flow", {{"theta_deg", 26.0}}, {}, flow);
 
   db::StageOutputs sample;
   db::BulkResult bulk;
@@ -147,6 +153,15 @@ TEST_F(CatalogLoaderTest, ReadsRunsSeriesBulkProfilesSpectraFitsAndPredictions) 
   EXPECT_EQ(data.runs[1].stage, "sample");
   EXPECT_GE(data.runs[1].wall_time_s, 0.0);
   EXPECT_LT(data.runs[1].wall_time_s, 60.0) << "a commit right after its begin";
+
+  // The flow's contact figures, labelled with the flow's own id and its sample's layer.
+  ASSERT_EQ(data.contacts.size(), 1u);
+  EXPECT_EQ(data.contacts[0].label.run_id, std::to_string(flow_id.value));
+  EXPECT_EQ(data.contacts[0].label.layer_height, 40.0);
+  EXPECT_EQ(data.contacts[0].max_overlap, 0.0412);
+  EXPECT_EQ(data.contacts[0].above_5_percent, 0.0);
+  EXPECT_EQ(data.contacts[0].max_impact_speed, 11.5);
+  EXPECT_EQ(data.contacts[0].contact_steps, 2.5e6);
 
   ASSERT_EQ(data.series.size(), 1u);
   EXPECT_EQ(data.series[0].kinetic_energy, (std::vector<double>{0.0, 3.0, 4.0}));

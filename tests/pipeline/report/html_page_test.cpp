@@ -70,5 +70,20 @@ TEST(HtmlPageTest, TheFitTableSaysWhichParametersAreNotIdentifiable) {
   EXPECT_NE(html.find("1 fitted laws (0 identifiable)"), std::string::npos);
 }
 
+// Each flow's overlaps in one row, shares in percent, with the note on stiffness sensitivity;
+// no table without figures.
+TEST(HtmlPageTest, TheOverlapTableShowsEachFlowsContactFigures) {
+  EXPECT_EQ(html_page(ReportData{}, {}, "figures", PlotStyle{}).find("Overlaps and impacts"),
+            std::string::npos);
+  ReportData data;
+  data.contacts.push_back({{"7", 38.0, 20.0, 20.0, 20.0}, 0.1017, 0.012, 0.0004, 41.2, 3.1e8});
+  const auto html = html_page(data, {}, "figures", PlotStyle{});
+  EXPECT_NE(html.find("<td>38</td><td>20</td><td>20 × 20</td><td>0.102</td><td>1.2 %</td>"
+                      "<td>0.04 %</td><td>41.2</td><td>3.1e+08</td><td class=\"text\">7</td>"),
+            std::string::npos)
+      << html;
+  EXPECT_NE(html.find("E<sup>−2/5</sup>"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace chuteflow::pipeline::report
