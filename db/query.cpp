@@ -182,8 +182,12 @@ int stop_after_deadline(void* deadline) {
          *static_cast<const std::chrono::steady_clock::time_point*>(deadline);
 }
 
-ResultTable select_rows(sqlite::Connection& connection, std::string_view view,
-                        std::string_view where, const QueryLimits& limits) {
+using PreparedStatement = std::unique_ptr<sqlite3_stmt, decltype(&sqlite3_finalize)>;
+
+/// `SELECT * FROM view WHERE (where)`, prepared under the authorizer: refused unless it is one
+/// read-only expression over the view's columns.
+PreparedStatement prepare_where(sqlite::Connection& connection, std::string_view view,
+                                std::string_view where) {
   std::string sql = "SELECT * FROM \"" + std::string(view) + "\"";
   if (!where.empty()) sql += " WHERE (" + std::string(where) + ")";
   sqlite3_set_authorizer(connection.handle(), authorize, nullptr);
@@ -191,7 +195,7 @@ ResultTable select_rows(sqlite::Connection& connection, std::string_view view,
   const char* tail = nullptr;
   const int rc = sqlite3_prepare_v2(connection.handle(), sql.c_str(), static_cast<int>(sql.size()),
                                     &raw, &tail);
-  std::unique_ptr<sqlite3_stmt, decltype(&sqlite3_finalize)> statement(raw, sqlite3_finalize);
+  PreparedStatement statement(raw, sqlite3_finalize);
   if (rc != SQLITE_OK) {
     throw QueryRefusedError("query of view '" + std::string(view) + "' with --where '" +
                             shown(where) +
@@ -203,6 +207,12 @@ ResultTable select_rows(sqlite::Connection& connection, std::string_view view,
     throw QueryRefusedError("--where '" + shown(where) +
                             "' refused: it must be one read-only boolean expression");
   }
+  return statement;
+}
+
+ResultTable select_rows(sqlite::Connection& connection, std::string_view view,
+                        std::string_view where, const QueryLimits& limits) {
+  const PreparedStatement statement = prepare_where(connection, view, where);
   std::chrono::steady_clock::time_point deadline =
       std::chrono::steady_clock::now() + limits.time_limit;
   // Checked every 10^4 virtual-machine steps: well under a millisecond apart.
@@ -278,17 +288,21 @@ const std::vector<std::string>& query_views() {
 
 namespace {
 
+void require_view(std::string_view view) {
+  if (!is_query_view(view)) {
+    std::string known;
+    for (const auto& name : query_views()) known += (known.empty() ? "" : ", ") + name;
+    throw QueryRefusedError("unknown view '" + std::string(view) + "': the views are " + known);
+  }
+}
+
 ResultTable query_table(const std::filesystem::path& catalog_path, std::string_view view,
                         std::string_view where, const QueryLimits& limits) {
   if (limits.time_limit.count() <= 0) {
     throw InvalidArgumentError("query time limit = " + std::to_string(limits.time_limit.count()) +
                                " ms: must be > 0");
   }
-  if (!is_query_view(view)) {
-    std::string known;
-    for (const auto& name : query_views()) known += (known.empty() ? "" : ", ") + name;
-    throw QueryRefusedError("unknown view '" + std::string(view) + "': the views are " + known);
-  }
+  require_view(view);
   check_single_expression(where);
   std::error_code error;
   if (!std::filesystem::exists(catalog_path, error)) {
@@ -302,6 +316,17 @@ ResultTable query_table(const std::filesystem::path& catalog_path, std::string_v
 }
 
 }  // namespace
+
+void check_where(std::string_view view, std::string_view where) {
+  require_view(view);
+  check_single_expression(where);
+  if (where.empty()) return;
+  // The views' schema without a catalog file: an empty in-memory database of this version.
+  sqlite::Connection connection(":memory:", SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE,
+                                sqlite::RetryPolicy{});
+  schema::migrate(connection, schema::kVersion);
+  prepare_where(connection, view, where);
+}
 
 std::vector<nlohmann::ordered_json> query_rows(const std::filesystem::path& catalog_path,
                                                std::string_view view, std::string_view where,

@@ -26,6 +26,10 @@ struct QueryLimits {
   std::chrono::milliseconds time_limit{std::chrono::seconds(60)};
 };
 
+/// Checks `where` as run_query would, against the views' schema and without a catalog (a plan
+/// checks a fit's `where` before any run exists). Throws QueryRefusedError naming the reason.
+void check_where(std::string_view view, std::string_view where);
+
 /// Writes the rows of `view` matching the boolean SQL expression `where` (empty: all rows) to
 /// `out`. The catalog is opened read-only (SQLITE_OPEN_READONLY and PRAGMA query_only); the
 /// expression must be one expression over the view's columns (no second statement, no

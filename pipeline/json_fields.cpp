@@ -2,7 +2,10 @@
 
 #include "pipeline/errors.h"
 
+#include <fstream>
+#include <set>
 #include <sstream>
+#include <vector>
 
 namespace chuteflow::pipeline {
 
@@ -15,8 +18,113 @@ std::string type_name(const nlohmann::json& value) { return value.type_name(); }
 void throw_field_error(std::string_view path, const nlohmann::json& value,
                        std::string_view requirement) {
   std::ostringstream message;
-  message << path << " = " << value.dump() << ": " << requirement;
+  message << path << " = " << shown(value) << ": " << requirement;
   throw WorkflowError(message.str());
+}
+
+std::string shown(const nlohmann::json& value) {
+  constexpr std::size_t kLimit = 120;
+  std::string text = value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  if (text.size() > kLimit) {
+    text = text.substr(0, kLimit) + "... (" + std::to_string(text.size()) + " characters)";
+  }
+  return text;
+}
+
+namespace {
+
+/// Where the parser is, for messages: "studies[0].vary", and the keys of the open objects.
+class ParsePosition {
+ public:
+  bool on_event(int depth, nlohmann::json::parse_event_t event, const nlohmann::json& parsed,
+                const std::string& source) {
+    using Event = nlohmann::json::parse_event_t;
+    switch (event) {
+      case Event::object_start:
+      case Event::array_start:
+        if (depth >= kMaxJsonDepth) {
+          throw WorkflowError(source + ": " + path_or_top() + ": nested deeper than " +
+                              std::to_string(kMaxJsonDepth) + " levels");
+        }
+        frames_.push_back({event == Event::array_start, 0, {}, {}});
+        break;
+      case Event::key: {
+        Frame& frame = frames_.back();
+        frame.key = parsed.get<std::string>();
+        if (!frame.keys.insert(frame.key).second) {
+          throw WorkflowError(source + ": " + path_or_top() +
+                              ": duplicate key (a JSON object names each key once)");
+        }
+        break;
+      }
+      case Event::object_end:
+      case Event::array_end:
+        frames_.pop_back();
+        element_done();
+        break;
+      case Event::value:
+        element_done();
+        break;
+    }
+    return true;
+  }
+
+  /// The path of the value being read: "scene.contact.friction", "studies[0]"; "(top level)".
+  std::string path_or_top() const {
+    std::string path;
+    for (const Frame& frame : frames_) {
+      if (frame.array) {
+        path += "[" + std::to_string(frame.index) + "]";
+      } else if (!frame.key.empty()) {
+        path += (path.empty() ? "" : ".") + frame.key;
+      }
+    }
+    return path.empty() ? "(top level)" : path;
+  }
+
+ private:
+  struct Frame {
+    bool array = false;
+    std::size_t index = 0;
+    std::string key;
+    std::set<std::string> keys;
+  };
+  void element_done() {
+    if (!frames_.empty() && frames_.back().array) ++frames_.back().index;
+  }
+  std::vector<Frame> frames_;
+};
+
+}  // namespace
+
+nlohmann::json parse_json_text(std::string_view text, const std::string& source) {
+  ParsePosition position;
+  try {
+    return nlohmann::json::parse(
+        text, [&](int depth, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+          return position.on_event(depth, event, parsed, source);
+        });
+  } catch (const nlohmann::json::parse_error& error) {
+    throw WorkflowError(source + ": not valid JSON: " + error.what());
+  } catch (const nlohmann::json::out_of_range& error) {
+    // The lexer's number overflow (406): a literal beyond a double's range, such as 1e999.
+    throw WorkflowError(source + ": " + position.path_or_top() +
+                        ": a number beyond the range of a double (about 1.8e308)");
+  }
+}
+
+nlohmann::json read_json_file(const std::filesystem::path& file, const std::string& what) {
+  const std::string source = what.empty() ? file.string() : what + " " + file.string();
+  std::error_code error;
+  if (std::filesystem::is_directory(file, error)) {
+    throw WorkflowError(source + ": is a folder, not a JSON file");
+  }
+  std::ifstream stream(file, std::ios::binary);
+  if (!stream) throw WorkflowError(source + ": cannot open");
+  std::ostringstream text;
+  text << stream.rdbuf();
+  if (stream.bad()) throw WorkflowError(source + ": cannot read");
+  return parse_json_text(text.str(), source);
 }
 
 JsonFields::JsonFields(const nlohmann::json& object, std::string path)

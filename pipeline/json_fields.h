@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
 #include <set>
 #include <string>
 #include <string_view>
@@ -44,8 +45,23 @@ class JsonFields {
   std::set<std::string, std::less<>> known_;
 };
 
-/// Throws WorkflowError "<path> = <value>: <requirement>".
+/// Throws WorkflowError "<path> = <value>: <requirement>" (the value shown short).
 [[noreturn]] void throw_field_error(std::string_view path, const nlohmann::json& value,
                                     std::string_view requirement);
+
+/// A value as a message quotes it: its JSON text, cut at 120 characters.
+std::string shown(const nlohmann::json& value);
+
+/// Deeper nesting than any chuteflow document has; refused while parsing, before anything
+/// recursive (a copy, a dump, the destructor) could exhaust the stack.
+inline constexpr int kMaxJsonDepth = 64;
+
+/// Parses a JSON document strictly: at most kMaxJsonDepth levels, no key twice in one object (the
+/// last would silently win), no number beyond a double. Throws WorkflowError naming `source`
+/// and, where it applies, the field ("w.json: studies: duplicate key ...").
+nlohmann::json parse_json_text(std::string_view text, const std::string& source);
+/// parse_json_text of a file's contents; `what` ("request", or empty) and the file name the
+/// source. A folder, a missing or unreadable file are refused the same way.
+nlohmann::json read_json_file(const std::filesystem::path& file, const std::string& what);
 
 }  // namespace chuteflow::pipeline

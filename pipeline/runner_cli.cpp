@@ -3,6 +3,7 @@
 #include "pipeline/cost_model.h"
 #include "pipeline/errors.h"
 #include "pipeline/interrupt.h"
+#include "pipeline/json_fields.h"
 #include "pipeline/local_executor.h"
 #include "pipeline/runner.h"
 #include "pipeline/shard_merge.h"
@@ -122,11 +123,13 @@ int run_exit_code(const RunSummary& summary, int unstable) {
   return unstable > 0 ? kExitUnstable : kExitOk;
 }
 
-/// A dry run changes nothing: without a catalog it plans against an empty one in a temporary
-/// folder, removed when the run ends.
+/// The catalog a `run` plans against: the given file (read-only for a dry run), or for a dry run
+/// where the file does not exist, an empty scratch catalog in a temporary folder, removed when
+/// the run ends, so that a mistyped --catalog creates nothing.
 class DryRunCatalog {
  public:
-  DryRunCatalog(const std::filesystem::path& catalog, bool dry_run) : path_(catalog) {
+  DryRunCatalog(const std::filesystem::path& catalog, bool dry_run)
+      : path_(catalog), dry_run_(dry_run) {
     if (!dry_run || std::filesystem::exists(catalog)) return;
     std::string pattern =
         (std::filesystem::temp_directory_path() / "chuteflow-dry-run-XXXXXX").string();
@@ -142,10 +145,18 @@ class DryRunCatalog {
   }
   DryRunCatalog(const DryRunCatalog&) = delete;
   DryRunCatalog& operator=(const DryRunCatalog&) = delete;
-  const std::filesystem::path& path() const { return path_; }
+
+  db::Catalog open() const {
+    if (!scratch_.empty()) return db::Catalog::open(path_);
+    db::OpenOptions options;
+    options.read_only = dry_run_;
+    options.create_if_missing = !dry_run_;
+    return db::Catalog::open(path_, options);
+  }
 
  private:
   std::filesystem::path path_;
+  bool dry_run_;
   std::filesystem::path scratch_;
 };
 
@@ -156,8 +167,8 @@ int command_run(RunFlags flags, const char* argv0) {
   if (flags.jobs < 0) throw InputError("--jobs = " + std::to_string(flags.jobs) + ": must be >= 1");
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   if (flags.jobs == 0) flags.jobs = cores;  // the default: the machine's cores
-  const DryRunCatalog catalog_file(flags.catalog, flags.dry_run);
-  db::Catalog catalog = db::Catalog::open(catalog_file.path());
+  const DryRunCatalog dry_run_catalog(flags.catalog, flags.dry_run);
+  db::Catalog catalog = dry_run_catalog.open();
   if (!flags.dry_run) {
     for (const db::Execution& stale : catalog.recover_stale()) {
       std::cout << "recovered an interrupted " << stale.key.stage << " execution " << stale.id.value
@@ -312,9 +323,7 @@ int command_report(const RunFlags& flags, const std::string& request_file,
       throw InputError("--out " + out_dir +
                        ": give it with a WORKFLOW; a --request names its folder");
     }
-    std::ifstream stream(request_file);
-    if (!stream) throw InputError("--request " + request_file + ": cannot open");
-    request = StageRequest::from_json(nlohmann::json::parse(stream), "request");
+    request = StageRequest::from_json(read_json_file(request_file, "--request"), "request");
   } else {
     if (flags.workflow.empty()) throw InputError("give a WORKFLOW or --request FILE");
     Workflow workflow = load_workflow(flags.workflow);

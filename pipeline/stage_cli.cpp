@@ -2,6 +2,7 @@
 
 #include "pipeline/catalog_stack.h"
 #include "pipeline/errors.h"
+#include "pipeline/json_fields.h"
 #include "pipeline/progress.h"
 #include "pipeline/stage_flags.h"
 #include "pipeline/stage_registry.h"
@@ -29,20 +30,11 @@ struct CommonOptions {
   std::vector<std::string> read_catalogs;
 };
 
-nlohmann::json read_json_file(const std::string& file, const std::string& what) {
-  std::ifstream stream(file);
-  if (!stream) throw InputError(what + " " + file + ": cannot open");
-  try {
-    return nlohmann::json::parse(stream);
-  } catch (const nlohmann::json::parse_error& error) {
-    throw InputError(what + " " + file + ": not valid JSON: " + error.what());
-  }
-}
-
 std::optional<FoundExecution> find_by_reference(const CatalogStack& catalogs,
                                                 const std::string& reference) {
-  const bool numeric =
-      !reference.empty() && reference.find_first_not_of("0123456789") == std::string::npos;
+  // An execution id is at most 18 digits (below 2^63); a longer number is no id of this catalog.
+  const bool numeric = !reference.empty() && reference.size() <= 18 &&
+                       reference.find_first_not_of("0123456789") == std::string::npos;
   if (numeric) {
     for (const db::Catalog* catalog : catalogs.all()) {
       if (auto execution = catalog->execution(db::ExecutionId{std::stoll(reference)})) {
@@ -52,6 +44,15 @@ std::optional<FoundExecution> find_by_reference(const CatalogStack& catalogs,
     return std::nullopt;
   }
   return catalogs.find(reference);
+}
+
+/// Removes a catalog file with its -wal, -shm and (unless it was there before) its store.
+void remove_catalog_files(const std::string& catalog, bool keep_store) {
+  std::error_code ignored;
+  for (const char* suffix : {"", "-wal", "-shm"}) {
+    std::filesystem::remove(catalog + suffix, ignored);
+  }
+  if (!keep_store) std::filesystem::remove_all(catalog + ".store", ignored);
 }
 
 }  // namespace
@@ -129,6 +130,8 @@ int run(const StageDeclaration& stage, const CommonOptions& common, const StageF
   std::optional<db::Catalog> main_catalog;
   std::optional<db::Catalog> shard;
   std::vector<db::Catalog> readers;
+  const bool creates = main_options.create_if_missing && !std::filesystem::exists(common.catalog);
+  const bool store_existed = std::filesystem::exists(common.catalog + ".store");
   if (common.shard.empty()) {
     main_catalog.emplace(db::Catalog::open(common.catalog, main_options));
   } else {
@@ -146,11 +149,21 @@ int run(const StageDeclaration& stage, const CommonOptions& common, const StageF
   CatalogStack catalogs(shard ? *shard : *main_catalog);
   for (const db::Catalog& reader : readers) catalogs.add_fallback(reader);
 
-  const StageRequest request = build_request(stage, common, flags, catalogs);
   // With --json stdout holds the JSON alone: the status lines go to stderr.
   std::ostream& log = flags.json ? std::cerr : std::cout;
-  StageContext context{catalogs, common.threads, log, is_terminal(flags.json ? stderr : stdout)};
-  const StageReport report = run_stage(request, context);
+  StageReport report;
+  try {
+    const StageRequest request = build_request(stage, common, flags, catalogs);
+    StageContext context{catalogs, common.threads, log, is_terminal(flags.json ? stderr : stdout)};
+    report = run_stage(request, context);
+  } catch (...) {
+    // A refused command creates nothing: the catalog it made holds no execution yet.
+    if (creates && main_catalog && main_catalog->executions().empty()) {
+      main_catalog.reset();
+      remove_catalog_files(common.catalog, store_existed);
+    }
+    throw;
+  }
   if (flags.json) {
     const std::vector<std::byte> bytes =
         read_input_artifact({&catalogs.primary(), *catalogs.primary().execution(report.execution)},

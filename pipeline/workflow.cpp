@@ -34,18 +34,34 @@ nlohmann::json::json_pointer pointer_of(const std::string& dotted) {
   return nlohmann::json::json_pointer(pointer);
 }
 
+std::string shown_text(const std::string& text);
+
 /// Checks a dotted override path "scene.a.b" and returns its root ("scene", "flow", "sample").
+/// Each segment is a config key (letters, digits, '_'): no JSON-pointer syntax ('/', '~').
 std::string check_override_path(const std::string& dotted, const std::string& where) {
   static const std::set<std::string> kRoots = {"scene", "flow", "sample"};
   const std::size_t dot = dotted.find('.');
   const std::string root = dotted.substr(0, dot);
+  const bool plain = dotted.find_first_not_of(
+                         "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.") ==
+                     std::string::npos;
   if (dot == std::string::npos || dot + 1 == dotted.size() || !kRoots.contains(root) ||
-      dotted.find("..") != std::string::npos || dotted.back() == '.') {
-    throw WorkflowError(where + ": key \"" + dotted +
-                        "\" must be a dotted path starting with scene., flow. or sample.");
+      dotted.find("..") != std::string::npos || dotted.back() == '.' || !plain) {
+    throw WorkflowError(where + ": key \"" + shown_text(dotted) +
+                        "\" must be a dotted path of config keys (letters, digits, _) starting "
+                        "with scene., flow. or sample.");
   }
   return root;
 }
+
+/// A string as a message quotes it: at most 80 characters.
+std::string shown_text(const std::string& text) {
+  return text.size() <= 80 ? text : text.substr(0, 80) + "...";
+}
+
+// Plans larger than this are refused: a typo (a list pasted twice, a step of 0.0001), not a
+// study; each scene is at least a settle, a flow and a sample.
+constexpr double kMaxScenes = 10000;
 
 nlohmann::json parse_overrides(const nlohmann::json& object, const std::string& where) {
   JsonFields fields(object, where);
@@ -163,7 +179,21 @@ SlurmSpec parse_slurm(const nlohmann::json& object, const std::string& where) {
 
 void apply_overrides(Scene& scene, const nlohmann::json& overrides) {
   nlohmann::json configs = {{"scene", scene.scene}, {"flow", scene.flow}, {"sample", scene.sample}};
-  for (const auto& [path, value] : overrides.items()) configs[pointer_of(path)] = value;
+  for (const auto& [path, value] : overrides.items()) {
+    // Every segment but the last must be an object (or absent): "scene.box_x.foo" cannot set a
+    // key inside the number box_x.
+    const nlohmann::json::json_pointer full = pointer_of(path);
+    for (nlohmann::json::json_pointer parent = full.parent_pointer(); !parent.empty();
+         parent = parent.parent_pointer()) {
+      if (configs.contains(parent) && !configs.at(parent).is_object()) {
+        std::string dotted = parent.to_string().substr(1);
+        std::replace(dotted.begin(), dotted.end(), '/', '.');
+        throw WorkflowError("key \"" + path + "\": " + dotted + " holds " +
+                            shown(configs.at(parent)) + ", not an object");
+      }
+    }
+    configs[full] = value;
+  }
   scene.scene = configs["scene"];
   scene.flow = configs["flow"];
   scene.sample = configs["sample"];
@@ -186,11 +216,40 @@ std::string label_of(const nlohmann::json& parameters, const std::vector<std::st
   return label.empty() ? "base" : label;
 }
 
+/// A workflow's name names its folder beside the catalog (`<catalog>.runs/<name>`) and its default
+/// report folder: a plain file name.
+void check_name(const std::string& name) {
+  const bool plain =
+      !name.empty() && name.size() <= 100 && name.front() != '.' && name.front() != '-' &&
+      name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.-") ==
+          std::string::npos;
+  if (!plain) {
+    throw_field_error("name", name,
+                      "must be 1 to 100 letters, digits, '_', '-' or '.', not starting with '.' "
+                      "or '-' (it names the workflow's folders)");
+  }
+}
+
+/// The report folder stays where it is given: no ".." may lead it outside.
+void check_output_folder(const std::string& output) {
+  const std::filesystem::path path(output);
+  const bool climbs =
+      std::any_of(path.begin(), path.end(), [](const auto& part) { return part == ".."; });
+  if (output.empty() || climbs || output.find('\0') != std::string::npos) {
+    throw_field_error("report.output", output,
+                      "must be a folder path without \"..\" (the report is written there)");
+  }
+}
+
 }  // namespace
 
 std::vector<nlohmann::json> expand_values(const nlohmann::json& spec, const std::string& path) {
   if (spec.is_array()) {
     if (spec.empty()) throw_field_error(path, spec, "must list at least one value");
+    if (static_cast<double>(spec.size()) > kMaxRangeValues) {
+      throw_field_error(path, spec,
+                        "lists " + std::to_string(spec.size()) + " values, more than 10000");
+    }
     std::vector<nlohmann::json> values;
     for (std::size_t i = 0; i < spec.size(); ++i) {
       if (spec[i].is_null()) throw_field_error(index_path(path, i), spec[i], "must not be null");
@@ -234,6 +293,7 @@ Workflow parse_workflow(const nlohmann::json& document, const std::string& sourc
     JsonFields fields(document, "");
     Workflow workflow;
     workflow.name = fields.required_string("name");
+    check_name(workflow.name);
     workflow.description = fields.string("description", "");
     workflow.scene = fields.object("scene");
     workflow.flow = fields.object("flow");
@@ -242,8 +302,20 @@ Workflow parse_workflow(const nlohmann::json& document, const std::string& sourc
     if (!studies.is_array() || studies.empty()) {
       throw_field_error("studies", studies, "must be a non-empty list of studies");
     }
+    double scenes = 0.0;
     for (std::size_t i = 0; i < studies.size(); ++i) {
       workflow.studies.push_back(parse_study(studies[i], index_path("studies", i), i));
+      const Study& study = workflow.studies.back();
+      double product = static_cast<double>(std::max<std::size_t>(1, study.cases.size()));
+      for (const SweepAxis& axis : study.vary) product *= static_cast<double>(axis.values.size());
+      scenes += product;
+      if (scenes > kMaxScenes) {
+        const std::string count = scenes > 1e15
+                                      ? std::string("over 1e15")
+                                      : std::to_string(static_cast<long long>(scenes));
+        throw WorkflowError(index_path("studies", i) + ": the studies give " + count +
+                            " scenes, more than 10000 (each one a settle, a flow and a sample)");
+      }
     }
     workflow.stages = parse_scene_stages(fields);
     if (const nlohmann::json* fits = fields.optional("fits")) {
@@ -274,9 +346,11 @@ Workflow parse_workflow(const nlohmann::json& document, const std::string& sourc
     JsonFields report(report_json, "report");
     workflow.report.enabled = report.boolean("enabled", true);
     workflow.report.output = report.string("output", "report/" + workflow.name);
+    check_output_folder(workflow.report.output);
     report.reject_unknown();
     workflow.slurm = parse_slurm(fields.object("slurm"), "slurm");
     fields.reject_unknown();
+    expand_scenes(workflow);  // every study's keys can be set (a key inside a number cannot)
     return workflow;
   } catch (const WorkflowError& error) {
     throw WorkflowError(source + ": " + error.what());
@@ -284,15 +358,7 @@ Workflow parse_workflow(const nlohmann::json& document, const std::string& sourc
 }
 
 Workflow load_workflow(const std::filesystem::path& file) {
-  std::ifstream stream(file);
-  if (!stream) throw WorkflowError(file.string() + ": cannot open the workflow file");
-  nlohmann::json document;
-  try {
-    document = nlohmann::json::parse(stream);
-  } catch (const nlohmann::json::parse_error& error) {
-    throw WorkflowError(file.string() + ": not valid JSON: " + error.what());
-  }
-  return parse_workflow(document, file.string());
+  return parse_workflow(read_json_file(file, ""), file.string());
 }
 
 std::vector<Scene> expand_scenes(const Workflow& workflow) {

@@ -182,9 +182,16 @@ std::vector<ProfileFrame> decode_profile_frames(std::span<const std::uint8_t> by
   }
   const std::uint64_t raw_size = header.u64();
   const std::uint64_t frame_count = header.u64();
+  const auto compressed = bytes.subspan(kHeaderSize);
+  // Deflate expands at most about 1032:1: a larger stated size is damage (found by fuzzing a
+  // buffer whose checksum matches), and must not be allocated.
+  if (raw_size > 1032 * static_cast<std::uint64_t>(compressed.size()) + 64) {
+    throw SerializationError("profile frames: the header states " + std::to_string(raw_size) +
+                             " bytes from " + std::to_string(compressed.size()) +
+                             " compressed ones (corrupt buffer)");
+  }
   std::vector<std::uint8_t> raw(raw_size);
   uLongf produced = static_cast<uLongf>(raw_size);
-  const auto compressed = bytes.subspan(kHeaderSize);
   const int status =
       uncompress(raw.data(), &produced, compressed.data(), static_cast<uLong>(compressed.size()));
   if (status != Z_OK || produced != raw_size) {
@@ -193,6 +200,10 @@ std::vector<ProfileFrame> decode_profile_frames(std::span<const std::uint8_t> by
   }
   ByteReader reader(raw);
   std::vector<ProfileFrame> frames;
+  if (frame_count > raw_size) {  // every frame takes bytes: a larger count is damage
+    throw SerializationError("profile frames: " + std::to_string(frame_count) + " frames in " +
+                             std::to_string(raw_size) + " bytes (corrupt buffer)");
+  }
   frames.reserve(frame_count);
   for (std::uint64_t i = 0; i < frame_count; ++i) frames.push_back(read_frame(reader, version));
   if (reader.remaining() != 0) {

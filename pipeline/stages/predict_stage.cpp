@@ -33,8 +33,10 @@ db::Prediction unanswered_row(double theta_deg) {
 
 void predict_options(CLI::App& app, StageFlags& flags) {
   app.add_option("--laws", flags.laws, "patro2024, or the execution id of a fit");
-  app.add_option("--theta", flags.theta_deg, "inclination in degrees");
-  app.add_option("--settled-height", flags.settled_height, "settled layer height H_min in d");
+  app.add_option("--theta", flags.theta_deg, "inclination in degrees")
+      ->check(CLI::Range(1.0e-6, 89.999));
+  app.add_option("--settled-height", flags.settled_height, "settled layer height H_min in d")
+      ->check(CLI::PositiveNumber);
 }
 
 void predict_request(const StageDeclaration& self, const StageFlags& flags,

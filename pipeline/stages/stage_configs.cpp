@@ -122,6 +122,11 @@ FitStageConfig FitStageConfig::from_json(const nlohmann::json& config) {
     JsonFields fields(config, "fit");
     FitStageConfig parsed;
     parsed.where = fields.string("where", "");
+    try {
+      db::check_where("bulk", parsed.where);
+    } catch (const db::QueryRefusedError& error) {
+      throw_field_error("fit.where", parsed.where, error.what());
+    }
     parsed.model = fields.required_string("model");
     if (parsed.model != "mk" && parsed.model != "jfp") {
       throw_field_error("fit.model", parsed.model, "must be \"mk\" or \"jfp\"");

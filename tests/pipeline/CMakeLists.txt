@@ -44,3 +44,11 @@ add_executable(workflow_fields workflow_fields.cpp)
 target_link_libraries(workflow_fields PRIVATE chuteflow::pipeline chuteflow::options)
 add_test(NAME docs_workflow_fields_test
   COMMAND workflow_fields --check ${PROJECT_SOURCE_DIR}/docs/workflow-fields.md)
+
+# The corpus of bad inputs against the real executables (tests/pipeline/corpus_test.cpp): one
+# process per case; labelled `slow-corpus`: `ctest -L corpus` runs it, the default run (which excludes `slow`) does not.
+chuteflow_add_test(pipeline_corpus_test SOURCES corpus_test.cpp LIBS chuteflow::db
+  LABELS slow-corpus)
+target_compile_definitions(pipeline_corpus_test PRIVATE
+  CHUTEFLOW_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(pipeline_corpus_test chuteflow settle flow sample fit predict)

@@ -1,11 +1,14 @@
 // Workflow files: validation errors name the field; sweeps expand to the cartesian product;
 // the plan shares settle nodes between angles and orders every node after its inputs.
 #include "pipeline/errors.h"
+#include "pipeline/json_fields.h"
 #include "pipeline/plan.h"
 #include "pipeline/workflow.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <filesystem>
 
 namespace chuteflow::pipeline {
 namespace {
@@ -53,7 +56,7 @@ TEST(Workflow, BadRangeNamesTheBound) {
 TEST(Workflow, SweepPathMustNameAStageConfig) {
   nlohmann::json document = minimal();
   document["studies"][0]["vary"] = {{"theta_deg", {22, 24}}};
-  EXPECT_THAT(error_of(document), HasSubstr("must be a dotted path starting with scene."));
+  EXPECT_THAT(error_of(document), HasSubstr("must be a dotted path of config keys"));
 }
 
 TEST(Workflow, PredictionMustNameAFitOfTheWorkflow) {
@@ -130,6 +133,94 @@ TEST(Plan, RequestsRoundTripThroughJson) {
     const StageRequest back = StageRequest::from_json(node.request.to_json());
     EXPECT_EQ(back.to_json(), node.request.to_json());
   }
+}
+
+}  // namespace
+}  // namespace chuteflow::pipeline
+
+namespace chuteflow::pipeline {
+namespace {
+
+std::string parse_error_of(const std::string& text) {
+  try {
+    parse_json_text(text, "w.json");
+  } catch (const WorkflowError& error) {
+    return error.what();
+  }
+  return "";
+}
+
+TEST(WorkflowDocument, DuplicateKeysAreRefusedWithTheirPath) {
+  EXPECT_THAT(parse_error_of(R"({"name": "a", "studies": [], "studies": []})"),
+              HasSubstr("w.json: studies: duplicate key"));
+  EXPECT_THAT(parse_error_of(R"({"scene": {"seed": 1, "box_x": 2, "seed": 3}})"),
+              HasSubstr("w.json: scene.seed: duplicate key"));
+  EXPECT_EQ(parse_error_of(R"({"a": {"x": 1}, "b": {"x": 1}})"), "");  // same key, two objects
+}
+
+TEST(WorkflowDocument, DeepNestingIsRefusedWhileParsing) {
+  // 10^5 levels overflowed the stack in a recursive copy or dump before the limit.
+  const std::string arrays = std::string(100000, '[') + std::string(100000, ']');
+  EXPECT_THAT(parse_error_of(arrays), HasSubstr("nested deeper than 64 levels"));
+  std::string objects = R"({"scene": {"seed": )";
+  for (int i = 0; i < 100000; ++i) objects += R"({"a": )";
+  objects += "1" + std::string(100000, '}') + "}}";
+  EXPECT_THAT(parse_error_of(objects), HasSubstr("w.json: scene.seed.a"));
+  EXPECT_EQ(parse_error_of(std::string(64, '[') + std::string(64, ']')), "");
+}
+
+TEST(WorkflowDocument, AnOverflowingNumberNamesTheFileAndField) {
+  EXPECT_THAT(parse_error_of(R"({"scene": {"box_x": 1e999}})"),
+              HasSubstr("w.json: scene.box_x: a number beyond the range of a double"));
+  EXPECT_THAT(parse_error_of(R"({"studies": [{"vary": {"flow.theta_deg": [22, 1e999]}}]})"),
+              HasSubstr("studies[0].vary.flow.theta_deg[1]: a number beyond"));
+}
+
+TEST(WorkflowDocument, AFolderOrMissingFileIsNamed) {
+  EXPECT_THAT([] {
+    try {
+      read_json_file(std::filesystem::temp_directory_path(), "");
+    } catch (const WorkflowError& error) {
+      return std::string(error.what());
+    }
+    return std::string();
+  }(), HasSubstr("is a folder, not a JSON file"));
+}
+
+TEST(Workflow, NamesThatWouldLeaveTheirFolderAreRefused) {
+  for (const std::string& name :
+       {std::string("../../../escape"), std::string(""), std::string(100000, 'n'),
+        std::string("a/b"), std::string("a\0b", 3), std::string(".hidden")}) {
+    nlohmann::json document = minimal();
+    document["name"] = name;
+    EXPECT_THAT(error_of(document), HasSubstr("w.json: name = ")) << name.size();
+    EXPECT_LT(error_of(document).size(), 400u);
+  }
+  nlohmann::json document = minimal();
+  document["report"] = {{"output", "../../etc/x"}};
+  EXPECT_THAT(error_of(document), HasSubstr("report.output = \"../../etc/x\": must be a folder"));
+}
+
+TEST(Workflow, ListsAndPlansHaveCaps) {
+  nlohmann::json document = minimal();
+  document["studies"][0]["vary"]["flow.theta_deg"] = std::vector<double>(20000, 24.0);
+  EXPECT_THAT(error_of(document), HasSubstr("lists 20000 values, more than 10000"));
+  EXPECT_LT(error_of(document).size(), 400u);  // the list is not quoted whole
+  document["studies"][0]["vary"] = {{"flow.theta_deg", std::vector<double>(200, 24.0)},
+                                    {"scene.seed", std::vector<int>(100, 1)}};
+  EXPECT_THAT(error_of(document), HasSubstr("20000 scenes, more than 10000"));
+}
+
+TEST(Workflow, VaryPathsAreConfigKeysAndNotPointers) {
+  for (const char* path : {"flow.~2", "flow.measure/bin_width", "scene.a b"}) {
+    nlohmann::json document = minimal();
+    document["studies"][0]["vary"] = {{path, {1}}};
+    EXPECT_THAT(error_of(document), HasSubstr("must be a dotted path of config keys")) << path;
+  }
+  nlohmann::json document = minimal();
+  document["studies"][0]["vary"] = {{"scene.box_x.foo", {1}}};
+  EXPECT_THAT(error_of(document),
+              HasSubstr("w.json: key \"scene.box_x.foo\": scene.box_x holds 10"));
 }
 
 }  // namespace
