@@ -10,6 +10,7 @@ add_library(chuteflow_pipeline STATIC
   local_executor.cpp
   plan.cpp
   progress.cpp
+  progress_board.cpp
   runner.cpp
   runner_cli.cpp
   shard_merge.cpp

@@ -1,5 +1,6 @@
 #include "pipeline/runner.h"
 
+#include "pipeline/cost_model.h"
 #include "pipeline/errors.h"
 #include "pipeline/stage_registry.h"
 
@@ -42,14 +43,7 @@ bool must_run(ResolutionState state) {
 /// The error a failed stage printed last in its log ("<stage>: ...", as the stage mains write
 /// it), at most 400 characters; empty when the log ends otherwise or cannot be read.
 std::string stage_error(const std::filesystem::path& log, std::string_view stage) {
-  std::ifstream in(log, std::ios::binary);
-  if (!in) return {};
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  const std::streamoff tail = std::min<std::streamoff>(size, 4096);
-  std::string text(static_cast<std::size_t>(tail), '\0');
-  in.seekg(size - tail);
-  in.read(text.data(), tail);
+  std::string text = file_tail(log, 4096);
   while (!text.empty() && (text.back() == '\n' || text.back() == '\r' || text.back() == ' ')) {
     text.pop_back();
   }
@@ -167,7 +161,7 @@ bool runs_after_failed_inputs(StageKind stage) {
 RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions,
                     Executor& executor, const InvocationSettings& settings, bool dry_run,
                     std::ostream& out, const JobFinished& on_success,
-                    const Interruption& interruption) {
+                    const Interruption& interruption, ProgressBoard* board) {
   RunSummary summary;
   std::map<std::size_t, std::string> job_of_node;
   std::map<std::string, std::size_t> node_of_job;
@@ -237,6 +231,16 @@ RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions
     if (!try_submit(i)) held.push_back(i);
   }
   if (dry_run) return summary;
+  if (board) {
+    const ThroughputModel model = ThroughputModel::measured();
+    for (std::size_t i = 0; i < plan.nodes.size(); ++i) {
+      if (!must_run(resolutions[i].state)) continue;
+      const StageRequest& request = plan.nodes[i].request;
+      const std::optional<StageCost> cost = stage_cost(request, model);
+      board->add(i, request.title(), log_file(settings, request),
+                 cost ? cost->cpu_seconds : kQuickStageSeconds);
+    }
+  }
 
   // Nodes that do not run because an input ended unstable and their stage cannot take that (a
   // flow on an unstable settle: the plan would say [blocked]), and everything downstream of them
@@ -271,6 +275,7 @@ RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions
     }
   };
   auto report_skipped = [&](std::size_t i) {
+    if (board) board->finished(i);
     ++summary.skipped;
     out << "skipped   " << plan.nodes[i].request.title() << ": " << skipped.at(i) << "\n"
         << std::flush;
@@ -300,6 +305,7 @@ RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions
       }
       summary.nodes[*it].job_state = JobState::kCancelled;
       summary.nodes[*it].submitted = true;
+      if (board) board->finished(*it);
       ++summary.failed;
       out << "cancelled " << plan.nodes[*it].request.title() << ": an input failed\n";
       it = held.erase(it);
@@ -308,6 +314,7 @@ RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions
 
   while (executor.busy() || !held.empty()) {
     if (const int signal = interruption ? interruption() : 0) {
+      if (board) board->hide();
       summary.interrupted_by = signal;
       out << "interrupted by signal " << signal << ": stopping the running stage(s); run the "
           << "workflow again to resume (flows from their last checkpoint)\n"
@@ -319,6 +326,7 @@ RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions
       if (held.empty()) break;
     }
     std::vector<JobUpdate> updates = executor.poll(1.0);
+    if (board) board->hide();
     // Results first: a job that ended unstable decides which of the others are skipped.
     std::stable_partition(updates.begin(), updates.end(),
                           [](const JobUpdate& u) { return has_recorded_result(u.state); });
@@ -329,10 +337,12 @@ RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions
       outcome.job_state = update.state;
       outcome.job_reason = update.reason;
       if (update.state == JobState::kRunning) {
+        if (board) board->started(i);
         out << "started   " << node.request.title() << " (" << update.id << ")\n" << std::flush;
         continue;
       }
       if (!is_final(update.state)) continue;
+      if (board) board->finished(i);
       if (has_recorded_result(update.state)) {
         if (on_success) on_success(node, update);
         ++summary.succeeded;
@@ -367,7 +377,9 @@ RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions
         ++it;
       }
     }
+    if (board) board->show();
   }
+  if (board) board->hide();
   return summary;
 }
 

@@ -6,6 +6,7 @@
 
 #include "pipeline/executor.h"
 #include "pipeline/plan.h"
+#include "pipeline/progress_board.h"
 #include "pipeline/resolve.h"
 
 #include <filesystem>
@@ -88,10 +89,11 @@ using Interruption = std::function<int()>;
 /// angle) and are skipped with the reason where they cannot (the flows of an unstable settle). With
 /// dry_run, prints the commands instead of submitting. When `interruption` reports a signal it
 /// returns at once with interrupted_by set; stopping the jobs still running is the executor's (its
-/// destructor's) business.
+/// destructor's) business. A `board` shows the running stages' progress and the workflow's
+/// (progress_board.h) between the state changes.
 RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions,
                     Executor& executor, const InvocationSettings& settings, bool dry_run,
                     std::ostream& out, const JobFinished& on_success = {},
-                    const Interruption& interruption = {});
+                    const Interruption& interruption = {}, ProgressBoard* board = nullptr);
 
 }  // namespace chuteflow::pipeline

@@ -21,6 +21,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <sys/ioctl.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -41,6 +42,12 @@ double load_average() {
   std::ifstream in("/proc/loadavg");
   double load = 0.0;
   return in >> load ? load : 0.0;
+}
+
+/// The width of the terminal on stdout, 0 where it has none.
+int terminal_columns() {
+  winsize size{};
+  return ::ioctl(STDOUT_FILENO, TIOCGWINSZ, &size) == 0 ? size.ws_col : 0;
 }
 
 struct RunFlags {
@@ -237,8 +244,14 @@ int command_run(RunFlags flags, const char* argv0) {
     };
   }
   const InterruptScope interrupt;
-  const RunSummary summary = run_plan(plan, resolutions, *executor, settings, false, std::cout,
-                                      merge, [&interrupt] { return interrupt.received(); });
+  ProgressBoardOptions display;
+  display.workflow = workflow.name;
+  display.terminal = is_terminal(stdout);
+  display.columns = terminal_columns();
+  ProgressBoard board(std::cout, display);
+  const RunSummary summary =
+      run_plan(plan, resolutions, *executor, settings, false, std::cout, merge,
+               [&interrupt] { return interrupt.received(); }, &board);
   if (summary.interrupted_by != 0) return 128 + summary.interrupted_by;
   // What the catalog says now.
   Resolver after = make_resolver(catalogs);
