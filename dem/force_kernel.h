@@ -250,14 +250,14 @@ struct PairKernel {
   // per particle, its height bin at the build; per bin, the largest D_j of the particles in it
   // and the bins next to it, + a rounding margin (a listed partner is at most one bin away)
   const std::int32_t* height_bin;
-  const double* near_reach;
+  const double* near_reach = nullptr;  // set per pass
   // the gap beyond which no pair can have touched by the relative motion (dem/relative_motion.h)
   // since the last pass over every entry, + a margin; infinite for that pass
   double relative_reach;
   PairRecord* pair;
   float* impact_speed;       // per pair, its normal speed at first touch (0: unknown)
   Eigen::Vector3d* rolling;  // per pair, rolling torque on i (kRolling only)
-  CrossOutbox* outbox;       // the thread's: the pass appends its touching cross pairs
+  CrossOutbox* outbox = nullptr;  // the thread's: the pass appends its touching cross pairs
   std::uint8_t* touching;
   ContactSums* sums;
   const contact::HertzMindlin* law;
@@ -271,7 +271,7 @@ struct GatherKernel {
   MotionRecord* motion;
   const Eigen::Vector3d* reference;  // positions the list was built at
   double* moved_sq;                  // per particle, the largest squared displacement from there
-  double* bin_moved_sq;              // per height bin, the largest moved_sq of this thread's
+  double* bin_moved_sq = nullptr;    // per height bin, the largest moved_sq of this thread's
   const std::int32_t* height_bin;    // per particle, its DisplacementBins bin at the build
   // per particle, the squared displacement at which it may meet a base sphere not listed
   const double* base_clearance_sq;

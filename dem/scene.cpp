@@ -204,6 +204,16 @@ void SceneConfig::validate() const {
   if (time_step.dt) {
     require(*time_step.dt > 0.0 && std::isfinite(*time_step.dt), "scene.time_step.dt",
             *time_step.dt, "must be > 0");
+  } else if (time_step.adaptive) {
+    const AdaptiveTimeStep& rule = *time_step.adaptive;
+    require(rule.steps_per_contact >= 30.0 && rule.steps_per_contact <= 1e4,
+            "scene.time_step.adaptive.steps_per_contact", rule.steps_per_contact,
+            "must satisfy 30 <= steps <= 1e4 (30 keeps e_n within 0.5 %)");
+    require(rule.speed_margin >= 1.0 && rule.speed_margin <= 100.0,
+            "scene.time_step.adaptive.speed_margin", rule.speed_margin,
+            "must satisfy 1 <= margin <= 100");
+    require(rule.interval > 0.0 && std::isfinite(rule.interval),
+            "scene.time_step.adaptive.interval", rule.interval, "must be > 0");
   } else {
     require(time_step.dt_fraction > 0.0 && time_step.dt_fraction <= 1.0,
             "scene.time_step.dt_fraction", time_step.dt_fraction,
@@ -295,11 +305,23 @@ SceneConfig SceneConfig::from_json(const json& json_config) {
   }
   {
     ObjectReader time_step(root.object("time_step"), root.path("time_step"));
-    if (time_step.has("dt") && time_step.has("dt_fraction")) {
-      throw ConfigError(time_step.path("dt") + ": give either dt or dt_fraction, not both");
+    const int given = (time_step.has("dt") ? 1 : 0) + (time_step.has("dt_fraction") ? 1 : 0) +
+                      (time_step.has("adaptive") ? 1 : 0);
+    if (given > 1) {
+      throw ConfigError(root.path("time_step") +
+                        ": give one of dt, dt_fraction and adaptive, not several");
     }
     if (time_step.has("dt")) config.time_step.dt = time_step.number("dt", std::nullopt);
     config.time_step.dt_fraction = time_step.number("dt_fraction", config.time_step.dt_fraction);
+    if (time_step.has("adaptive")) {
+      ObjectReader adaptive(time_step.object("adaptive"), time_step.path("adaptive"));
+      AdaptiveTimeStep rule;
+      rule.steps_per_contact = adaptive.number("steps_per_contact", rule.steps_per_contact);
+      rule.speed_margin = adaptive.number("speed_margin", rule.speed_margin);
+      rule.interval = adaptive.number("interval", rule.interval);
+      adaptive.reject_unknown();
+      config.time_step.adaptive = rule;
+    }
     time_step.reject_unknown();
   }
   {
@@ -329,6 +351,10 @@ nlohmann::json SceneConfig::to_json() const {
   json time_step_json = json::object();
   if (time_step.dt) {
     time_step_json["dt"] = *time_step.dt;
+  } else if (time_step.adaptive) {
+    time_step_json["adaptive"] = {{"steps_per_contact", time_step.adaptive->steps_per_contact},
+                                  {"speed_margin", time_step.adaptive->speed_margin},
+                                  {"interval", time_step.adaptive->interval}};
   } else {
     time_step_json["dt_fraction"] = time_step.dt_fraction;
   }

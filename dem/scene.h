@@ -12,7 +12,8 @@
 //                  "restitution"*, "friction"*, "damping": "calibrated" | "liggghts",
 //                  "rolling_friction": 0 },
 //     "reference": { "diameter_m": 1e-3, "density_kg_m3": 2500, "gravity_m_s2": 9.81 },
-//     "time_step": { "dt_fraction": 0.02 } | { "dt": 3.2e-4 },
+//     "time_step": { "dt_fraction": 0.02 } | { "dt": 3.2e-4 } |
+//                  { "adaptive": { "steps_per_contact": 30, "speed_margin": 1.5, "interval": 5 } },
 //     "neighbor": { "skin": 0.3 },
 //     "insertion": { "height": 200, "spacing": 1.1 },
 //     "settle": { "kinetic_energy_threshold": 1e-4, "max_time": 1000 } }
@@ -56,11 +57,22 @@ struct ContactConfig {
   contact::HertzMindlin::Params law_params() const;
 };
 
-/// dt is either given, or dt = dt_fraction * t_c with t_c the elastic Hertz contact time of two
-/// mean spheres (d = 1, m = 1) meeting at the characteristic impact speed sqrt(g d) = 1.
+/// A time step that follows the impacts a flow meets (dem/time_step.h, adaptive_time_step): the
+/// shortest contact at speed_margin times the fastest normal impact of the recent past (at least
+/// sqrt(g d)) spans steps_per_contact steps. dt shrinks at the next output sample after a faster
+/// impact, and may grow every `interval` of simulated time.
+struct AdaptiveTimeStep {
+  double steps_per_contact = 30.0;  // >= 30 keeps e_n within 0.5 % (docs/contact.md)
+  double speed_margin = 1.5;        // on the impact speed: room for faster impacts to come
+  double interval = 5.0;            // in sqrt(d/g), rounded to whole output intervals
+};
+
+/// dt is given, or dt = dt_fraction * t_c with t_c the elastic Hertz contact time of two mean
+/// spheres (d = 1, m = 1) meeting at the characteristic impact speed sqrt(g d) = 1, or adaptive.
 struct TimeStepConfig {
   std::optional<double> dt;    // explicit time step, in sqrt(d/g)
   double dt_fraction = 0.02;   // dt / t_c when dt is not given (t_c / 50, as LIGGGHTS users do)
+  std::optional<AdaptiveTimeStep> adaptive;  // absent: a fixed dt
 };
 
 struct NeighborConfig {

@@ -156,7 +156,8 @@ class Reader {
 };
 
 /// The payload, in order: the one list of State's fields for both directions. Version 1 ends
-/// at neighbor_rebuilds; version 2 adds the contacts' impact speeds and the contact figures.
+/// at neighbor_rebuilds; version 2 adds the contacts' impact speeds and the contact figures,
+/// version 3 the time step's origin and history (dem/time_step.h, adaptive).
 template <class Codec, class StateRef>
 void transfer(Codec& codec, StateRef& state, std::uint32_t version) {
   codec.io(state.scene);
@@ -190,6 +191,11 @@ void transfer(Codec& codec, StateRef& state, std::uint32_t version) {
   codec.io(figures.max_impact_speed);
   codec.io(figures.collisions);
   codec.io(figures.gaining_collisions);
+  if (version < 3) return;
+  codec.io(state.time_origin);
+  codec.io(state.step_origin);
+  codec.io(state.recent_impact_speed);
+  codec.io(state.time_steps);
 }
 
 }  // namespace

@@ -16,8 +16,9 @@
 namespace chuteflow::dem {
 
 /// The version written; every version from 1 up is read (what a version lacks stays at its
-/// default: version 1 has no impact speeds and no contact figures).
-inline constexpr std::uint32_t kStateFormatVersion = 2;
+/// default: version 1 has no impact speeds and no contact figures, version 2 no time-step
+/// history).
+inline constexpr std::uint32_t kStateFormatVersion = 3;
 
 std::vector<std::byte> serialize(const State& state);
 State deserialize(std::span<const std::byte> bytes);

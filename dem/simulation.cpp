@@ -41,25 +41,7 @@ const Contact* find_contact(const std::vector<Contact>& contacts, std::int32_t i
   return it != contacts.end() && it->id == id && it->partner == partner ? &*it : nullptr;
 }
 
-/// Added to the early exit's bound (dem/force_kernel.h): covers the rounding of the gaps, the
-/// displacements and the touch test, all below 1e-12 d at coordinates of order 100 d, and the
-/// float gaps are rounded down already. Far below the skin, so it skips as much as the exact bound.
-constexpr double kReachMargin = 1e-6;
-
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
-
-/// A step's drift bins the displacements (dem/relative_motion.h) once the largest of the last
-/// drift is beyond this fraction of the absolute bound skin / 2: the bins matter only beyond
-/// it, and they cost about 40 instructions per particle, a sixth of the gather (callgrind,
-/// bench bed). Below it the relative motion is bounded by 2 max |dx|; a drift that jumps past
-/// the bound unbinned is binned afterwards from the positions, the same boxes: the choice
-/// changes no result, not even when a run is resumed (whose opening drift always bins).
-constexpr double kBinFrom = 0.8;
-
-/// The relative bound is used where the fastest grain crosses skin / 2 within this many steps
-/// (dense, slow flows rebuild every hundreds of steps, and binning every drift would cost more
-/// than the rebuilds it saves: measured on the bench bed, docs/performance.md).
-constexpr double kRelativeFrom = 100.0;
 
 }  // namespace
 
@@ -127,7 +109,7 @@ void Simulation::adopt_list(NeighborList list) {
   list_ = std::move(list);
   // The touching flags imported next belong to earlier positions: the next pass sees every entry.
   moved_sq_.assign(n, 0.0);
-  moved_max_sq_ = kInfinity;
+  list_reach_ = ListValidity::Reach{};
   bin_by_height();
 }
 
@@ -359,6 +341,15 @@ void Simulation::set_theta(double theta_rad) {
   state_.theta_rad = theta_rad;
 }
 
+void Simulation::set_time_step(double dt, double impact_speed) {
+  state_.time_origin = state_.time();
+  state_.step_origin = state_.step;
+  state_.dt = dt;
+  state_.time_steps.push_back({state_.step, state_.time_origin, dt, impact_speed});
+  state_.recent_impact_speed = 0.0;
+  stability_ = StabilityCheck(state_.scene, dt, limits_);
+}
+
 void Simulation::advance(std::int64_t steps) {
   if (steps <= 0) return;
   const ContactStatistics before = state_.contact_statistics;
@@ -419,62 +410,60 @@ void Simulation::tally_contacts(const kernels::StepTally& step) {
   run.above_10_percent += step.above_10_percent;
   run.max_overlap = std::max(run.max_overlap, step.max_overlap);
   run.max_impact_speed = std::max(run.max_impact_speed, step.max_impact_speed);
+  state_.recent_impact_speed = std::max(state_.recent_impact_speed, step.max_impact_speed);
   run.collisions += step.collisions;
   run.gaining_collisions += step.gaining_collisions;
 }
 
 kernels::PairKernel Simulation::pair_kernel() {
-  return {sphere_.data(),
-          motion_.data(),
-          list_.row_start.data(),
-          list_.partner.data(),
-          list_.image.data(),
-          list_.gap.data(),
-          moved_sq_.data(),
-          kInfinity,
-          height_bin_.data(),
-          nullptr,  // near_reach: run() sets it
-          kInfinity,
-          pair_.data(),
-          impact_speed_.data(),
-          rolling_.data(),
-          nullptr,  // outbox: run() sets each thread's
-          touching_.data(),
-          &sums_,
-          &law_,
-          &shifts_,
-          state_.dt,
-          limits_.warn_overlap_fraction};
+  return {.sphere = sphere_.data(),
+          .motion = motion_.data(),
+          .row_start = list_.row_start.data(),
+          .partner = list_.partner.data(),
+          .image = list_.image.data(),
+          .gap = list_.gap.data(),
+          .moved_sq = moved_sq_.data(),
+          .reach = kInfinity,
+          .height_bin = height_bin_.data(),
+          .relative_reach = kInfinity,
+          .pair = pair_.data(),
+          .impact_speed = impact_speed_.data(),
+          .rolling = rolling_.data(),
+          .touching = touching_.data(),
+          .sums = &sums_,
+          .law = &law_,
+          .shifts = &shifts_,
+          .dt = state_.dt,
+          .warn_overlap = limits_.warn_overlap_fraction};
 }
 
 kernels::GatherKernel Simulation::gather_kernel() {
   Particles& p = state_.particles;
-  return {sphere_.data(),
-          motion_.data(),
-          state_.list_reference_position.data(),
-          moved_sq_.data(),
-          nullptr,  // bin_moved_sq: run() sets it
-          height_bin_.data(),
-          base_clearance_sq_.data(),
-          p.force.data(),
-          p.torque.data(),
-          inverse_mass_.data(),
-          &sums_,
-          rolling_.data(),
-          list_.base_start.data(),
-          list_.base_partner.data(),
-          list_.base_image.data(),
-          state_.base_position.data(),
-          base_spring_.data(),
-          base_force_.data(),
-          base_impact_speed_.data(),
-          base_touching_.data(),
-          &law_,
-          &shifts_,
-          gravity_,
-          state_.base_radius,
-          state_.dt,
-          limits_.warn_overlap_fraction};
+  return {.sphere = sphere_.data(),
+          .motion = motion_.data(),
+          .reference = state_.list_reference_position.data(),
+          .moved_sq = moved_sq_.data(),
+          .height_bin = height_bin_.data(),
+          .base_clearance_sq = base_clearance_sq_.data(),
+          .f = p.force.data(),
+          .t = p.torque.data(),
+          .inverse_mass = inverse_mass_.data(),
+          .sums = &sums_,
+          .rolling = rolling_.data(),
+          .base_start = list_.base_start.data(),
+          .base_partner = list_.base_partner.data(),
+          .base_image = list_.base_image.data(),
+          .base_position = state_.base_position.data(),
+          .base_spring = base_spring_.data(),
+          .base_force = base_force_.data(),
+          .base_impact_speed = base_impact_speed_.data(),
+          .base_touching = base_touching_.data(),
+          .law = &law_,
+          .shifts = &shifts_,
+          .gravity = gravity_,
+          .base_radius = state_.base_radius,
+          .dt = state_.dt,
+          .warn_overlap = limits_.warn_overlap_fraction};
 }
 
 namespace {
@@ -536,234 +525,261 @@ class TallyShares {
   std::vector<TallyShare> share_;
 };
 
-RelativeMotion running_max(const RelativeMotion& a, const RelativeMotion& b) {
-  return {std::max(a.spread, b.spread), std::max(a.strain, b.strain)};
-}
-
 }  // namespace
 
-void Simulation::run(std::int64_t steps) {
-  // The kernels take the rolling-resistance variant of the pass and gather from this.
-  const bool rolling = law_.params().rolling_friction > 0.0;
-  const auto n = static_cast<std::int64_t>(state_.particles.size());
-  const double half_skin = 0.5 * state_.scene.neighbor.skin;
-  TallyShares shares(threads_);
+/// What the threads of one run() share: the step barrier and the passes' progress, the shares
+/// of each step, the outboxes, a rebuild's errors, and what thread 0 reports back.
+struct Simulation::StepTeam {
+  explicit StepTeam(int threads)
+      : shares(threads),
+        rebuild_errors(static_cast<std::size_t>(threads)),
+        outboxes(static_cast<std::size_t>(threads)) {}
+  bool rebuild_failed() const {
+    return std::any_of(rebuild_errors.begin(), rebuild_errors.end(),
+                       [](const std::exception_ptr& e) { return e != nullptr; });
+  }
+
+  TallyShares shares;
   std::optional<StepBarrier> sync;
   std::optional<PassProgress> passes;
   // Per thread, an exception from its part of a rebuild (the simulation is then unusable).
-  std::vector<std::exception_ptr> rebuild_errors(static_cast<std::size_t>(threads_));
+  std::vector<std::exception_ptr> rebuild_errors;
   // Per thread, the touching cross pairs of its last pass, for the later blocks' threads.
-  std::vector<kernels::CrossOutbox> outboxes(static_cast<std::size_t>(threads_));
-  // Written by thread 0 only: the steps done, the last step's tally, the large overlaps.
+  std::vector<kernels::CrossOutbox> outboxes;
+  // Written by thread 0 only: the steps done, the last step's tally, the large overlaps, the
+  // list policy's running maxima.
   std::int64_t done = 0;
   kernels::StepTally last;
   std::int64_t warnings = 0;
-  // The largest displacement of any particle since the last pass over every entry; infinite
-  // while the list has had no such pass. Read at the start, written back by thread 0.
-  const double opening_reach_sq = moved_max_sq_;
-  double closing_reach_sq = opening_reach_sq;
-  // The same for the relative motion (dem/relative_motion.h).
-  const RelativeMotion opening_reach_motion = moved_max_motion_;
-  RelativeMotion closing_reach_motion = opening_reach_motion;
-  const double skin = state_.scene.neighbor.skin;
+  ListValidity::Reach reach;
+};
+
+/// One thread's part of run(): its block of rows, its timing and scratch, its copy of the list
+/// policy. Every thread computes the team's totals from the same shares after each barrier and
+/// feeds its policy the same figures, so all threads take the same branches.
+class Simulation::StepWorker {
+ public:
+  StepWorker(Simulation& simulation, StepTeam& team, int thread, int size)
+      : sim_(simulation),
+        team_(team),
+        thread_(thread),
+        size_(size),
+        rolling_(simulation.law_.params().rolling_friction > 0.0),
+        balance_(simulation.balance_.team() == size ? simulation.balance_ : RowBalance(size)),
+        busy_before_(static_cast<std::size_t>(size), 0.0),
+        busy_(static_cast<std::size_t>(size)),
+        own_{static_cast<std::int64_t>(simulation.state_.particles.size()) * thread / size,
+             static_cast<std::int64_t>(simulation.state_.particles.size()) * (thread + 1) / size},
+        validity_(simulation.state_.scene.neighbor.skin, simulation.max_contact_,
+                  simulation.state_.dt, simulation.list_reach_) {}
+
+  /// The opening kick and drift of the thread's particles, and the team's figures after it.
+  void open() {
+    kernels::GatherKernel kernel = sim_.gather_kernel();
+    TallyShare& share = team_.shares.of_step(-1, thread_);
+    share.bin_moved_sq.assign(sim_.height_bins_, 0.0);
+    kernel.bin_moved_sq = share.bin_moved_sq.data();
+    kernels::StepTally opening;
+    share.bins.reset(sim_.height_bins_, sim_.height_bin_width_);
+    DisplacementBins::OpenBox box;
+    for (std::int64_t i = own_.first; i < own_.last; ++i) {
+      kernels::kick_drift(kernel, i, opening, &share.bins, box);
+    }
+    share.bins.flush(box);
+    share.tally = opening;
+    team_.sync->arrive_and_wait(spin_);
+    total_ = team_.shares.total(-1, size_);
+    team_.shares.near_reach(-1, size_, near_reach_);
+    binned_ = true;  // the opening drift always bins
+    motion_ = team_.shares.relative_motion(-1, size_, all_bins_);
+  }
+
+  /// Step s of `steps`; false when the run stops (a failed rebuild or an unstable step).
+  bool step(std::int64_t s, std::int64_t steps) {
+    const ListValidity::Drift drift{total_.max_displacement_sq, total_.max_drift_speed_sq,
+                                    total_.base_clearance_used};
+    const bool relative = validity_.relative(drift);
+    if (validity_.must_bin_positions(drift, relative, binned_)) bin_positions(s);
+    double now_sq = drift.max_displacement_sq;
+    RelativeMotion now_motion = validity_.motion_bound(drift, binned_, motion_);
+    if (validity_.may_be_incomplete(drift, relative, now_motion)) {
+      if (!rebuild()) return false;
+      validity_.rebuilt();  // the imported touching flags are of the positions before
+      now_sq = 0.0;
+      now_motion = RelativeMotion{};
+    }
+    const ListValidity::PassBounds bounds = validity_.pass(now_sq, now_motion);
+    const kernels::RowBlock block = balance_.block(sim_.list_.row_start, thread_);
+    pass(s, bounds, block);
+    validity_.passed(bounds, now_sq, now_motion);
+    gather(s, steps, block, validity_.bin_drift(relative, now_sq));
+    return collect(s);
+  }
+
+  void close() {
+    if (thread_ == 0) sim_.balance_ = balance_;
+  }
+
+ private:
+  /// The drift jumped past the absolute bound unbinned: the team bins the positions as they
+  /// are, the same boxes the drift would have made.
+  void bin_positions(std::int64_t s) {
+    DisplacementBins& bins = team_.shares.of_step(s - 1, thread_).bins;
+    bins.reset(sim_.height_bins_, sim_.height_bin_width_);
+    kernels::bin_displacements(sim_.gather_kernel(), own_.first, own_.last, bins);
+    team_.sync->arrive_and_wait(spin_);
+    motion_ = team_.shares.relative_motion(s - 1, size_, all_bins_);
+    binned_ = true;
+  }
+
+  /// Thread 0 reorders the particles and bins them, the team builds the rows, thread 0 joins
+  /// them and carries the contacts over; false when a part failed.
+  bool rebuild() {
+    const auto attempt = [&](auto&& part) {
+      try {
+        part();
+      } catch (...) {
+        team_.rebuild_errors[static_cast<std::size_t>(thread_)] = std::current_exception();
+      }
+    };
+    if (thread_ == 0) attempt([&] { sim_.begin_rebuild(size_); });
+    team_.sync->arrive_and_wait(spin_);
+    if (team_.rebuild_failed()) return false;
+    attempt([&] { sim_.build_rows(thread_, size_); });
+    team_.sync->arrive_and_wait(spin_);
+    if (thread_ == 0 && !team_.rebuild_failed()) attempt([&] { sim_.finish_rebuild(); });
+    team_.sync->arrive_and_wait(spin_);
+    return !team_.rebuild_failed();
+  }
+
+  /// The pair pass over the block: first the rows that list later blocks' particles (then
+  /// those threads may go on), with the later records they read fetched beforehand.
+  void pass(std::int64_t s, const ListValidity::PassBounds& bounds, kernels::RowBlock block) {
+    // A full pass sees every entry: no bound from the partners' bins either (which, after a
+    // rebuild, are also of the bins before).
+    if (bounds.full) near_reach_.assign(sim_.height_bins_, kInfinity);
+    const auto from = std::chrono::steady_clock::now();
+    tally_ = kernels::StepTally{};
+    kernels::PairKernel pairs = sim_.pair_kernel();
+    pairs.reach = bounds.reach;
+    pairs.near_reach = near_reach_.data();
+    pairs.relative_reach = bounds.relative;
+    const kernels::RowBlock listing = kernels::rows_listing_later_blocks(sim_.list_, block);
+    kernels::fetch_records_beyond(pairs, sim_.list_, block.last);
+    pairs.outbox = &team_.outboxes[static_cast<std::size_t>(thread_)];
+    pairs.outbox->contacts.clear();  // the later threads read it before the barrier
+    kernels::pair_pass(pairs, listing, block.last, rolling_, batch_, tally_);
+    team_.passes->publish(thread_, static_cast<std::uint64_t>(s + 1));
+    kernels::pair_pass(pairs, {block.first, listing.first}, block.last, rolling_, batch_, tally_);
+    busy_seconds_ += seconds_since(from);
+  }
+
+  /// The gather drifts this block's particles and reads the cross pairs left by the blocks
+  /// before it (later blocks never read this one): both wait for those blocks' rows that list
+  /// this block.
+  void gather(std::int64_t s, std::int64_t steps, kernels::RowBlock block, bool bin_now) {
+    kernels::GatherKernel gather = sim_.gather_kernel();
+    if (block.first > 0) {
+      team_.passes->wait_for_earlier(thread_, static_cast<std::uint64_t>(s + 1), spin_);
+    }
+    const auto from = std::chrono::steady_clock::now();
+    if (block.first > 0) {
+      kernels::cross_pass(gather, block, rolling_,
+                          std::span(team_.outboxes).first(static_cast<std::size_t>(thread_)));
+    }
+    TallyShare& share = team_.shares.of_step(s, thread_);
+    share.bin_moved_sq.assign(sim_.height_bins_, 0.0);
+    gather.bin_moved_sq = share.bin_moved_sq.data();
+    share.bins.reset(sim_.height_bins_, sim_.height_bin_width_);
+    DisplacementBins* bins = bin_now ? &share.bins : nullptr;
+    kernels::gather_sweep(gather, block, rolling_, s + 1 < steps, tally_, bins);
+    busy_seconds_ += seconds_since(from);
+    share.tally = tally_;
+    share.busy_seconds = busy_seconds_;
+    bin_now_ = bin_now;
+  }
+
+  /// After the step's barrier: the team's totals, the balance of the rows, thread 0's records;
+  /// false when the step is unstable.
+  bool collect(std::int64_t s) {
+    team_.sync->arrive_and_wait(spin_);
+    total_ = team_.shares.total(s, size_);
+    team_.shares.near_reach(s, size_, near_reach_);
+    binned_ = bin_now_;
+    if (binned_) motion_ = team_.shares.relative_motion(s, size_, all_bins_);
+    if ((sim_.state_.step + s + 1) % RowBalance::kInterval == 0) {
+      // Every thread updates its own copy from the same times, so all copies agree.
+      for (int t = 0; t < size_; ++t) {
+        const double seconds = team_.shares.of_step(s, t).busy_seconds;
+        busy_[static_cast<std::size_t>(t)] = seconds - busy_before_[static_cast<std::size_t>(t)];
+        busy_before_[static_cast<std::size_t>(t)] = seconds;
+      }
+      balance_.update(busy_);
+    }
+    large_overlaps_ += total_.large_overlaps;
+    if (thread_ == 0) {
+      sim_.tally_contacts(total_);
+      team_.done = s + 1;
+      team_.last = total_;
+      team_.warnings = large_overlaps_;
+      team_.reach = validity_.reach();
+    }
+    return !sim_.stability_.failed(total_);
+  }
+
+  Simulation& sim_;
+  StepTeam& team_;
+  int thread_;
+  int size_;
+  bool rolling_;  // the kernels' rolling-resistance variant
+  RowBalance balance_;
+  SpinBudget spin_;
+  // Every thread's busy time at the last balance update, and over the interval since.
+  std::vector<double> busy_before_;
+  std::vector<double> busy_;
+  double busy_seconds_ = 0.0;  // this thread's
+  kernels::RowBlock own_;      // the thread's particles for the kicks and drifts
+  ListValidity validity_;
+  kernels::ContactBatch batch_;
+  kernels::StepTally tally_;    // this thread's, of the current step
+  kernels::StepTally total_;    // the team's, of the last step (or the opening drift)
+  std::vector<double> near_reach_;  // TallyShares::near_reach of the last drift
+  DisplacementBins all_bins_;
+  // Whether the last drift binned the displacements, and the relative motion they gave.
+  bool binned_ = true;
+  bool bin_now_ = false;
+  RelativeMotion motion_;
+  std::int64_t large_overlaps_ = 0;
+};
+
+void Simulation::run(std::int64_t steps) {
+  StepTeam team(threads_);
+  team.reach = list_reach_;
   pack();
 #pragma omp parallel num_threads(threads_)
   {
-    const int thread = omp_get_thread_num();
-    const int team = omp_get_num_threads();
+    const int size = omp_get_num_threads();
 #pragma omp single
     {
-      sync.emplace(team);
-      passes.emplace(team);
+      team.sync.emplace(size);
+      team.passes.emplace(size);
     }
-    RowBalance balance = balance_.team() == team ? balance_ : RowBalance(team);
-    SpinBudget spin;
-    // Every thread's busy time at the last update, and over the interval since.
-    std::vector<double> busy_before(static_cast<std::size_t>(team), 0.0);
-    std::vector<double> busy(static_cast<std::size_t>(team));
-    double busy_seconds = 0.0;  // this thread's
-    const std::int64_t own_first = n * thread / team;
-    const std::int64_t own_last = n * (thread + 1) / team;
-    kernels::ContactBatch batch;
-    {
-      kernels::GatherKernel kernel = gather_kernel();
-      std::vector<double>& bin_moved_sq = shares.of_step(-1, thread).bin_moved_sq;
-      bin_moved_sq.assign(height_bins_, 0.0);
-      kernel.bin_moved_sq = bin_moved_sq.data();
-      kernels::StepTally opening;
-      DisplacementBins& bins = shares.of_step(-1, thread).bins;
-      bins.reset(height_bins_, height_bin_width_);
-      DisplacementBins::OpenBox box;
-      for (std::int64_t i = own_first; i < own_last; ++i) {
-        kernels::kick_drift(kernel, i, opening, &bins, box);
-      }
-      bins.flush(box);
-      shares.of_step(-1, thread).tally = opening;
-    }
-    sync->arrive_and_wait(spin);
-    kernels::StepTally total = shares.total(-1, team);
-    std::vector<double> near_reach;  // TallyShares::near_reach of the last drift
-    shares.near_reach(-1, team, near_reach);
-    DisplacementBins all_bins;
-    // Whether the last drift binned the displacements: the opening one always, a step's drift
-    // once the largest displacement is near the absolute bound (kBinFrom), below which the
-    // bins are not needed (every thread computes the same).
-    bool binned = true;
-    RelativeMotion motion = shares.relative_motion(-1, team, all_bins);
-    std::int64_t large_overlaps = 0;
-    double reach_sq = opening_reach_sq;  // every thread computes the same values
-    RelativeMotion reach_motion = opening_reach_motion;
+    StepWorker worker(*this, team, omp_get_thread_num(), size);
+    worker.open();
     for (std::int64_t s = 0; s < steps; ++s) {
-      // The largest displacement now: that of the last drift, or none right after a build.
-      double now_sq = total.max_displacement_sq;
-      // The relative bound pays only where lists are short-lived: where the fastest grain of
-      // the last drift would cross the absolute bound within kRelativeFrom steps. Slower
-      // flows keep the absolute bound alone and never bin (a function of the drift alone, so
-      // a resumed run decides the same).
-      const bool relative = total.max_drift_speed_sq * kRelativeFrom * kRelativeFrom *
-                                state_.dt * state_.dt >
-                            half_skin * half_skin;
-      if (relative && !binned && now_sq > half_skin * half_skin) {
-        // The drift jumped past the absolute bound unbinned: bin the positions as they are,
-        // the same boxes the drift would have made.
-        DisplacementBins& bins = shares.of_step(s - 1, thread).bins;
-        bins.reset(height_bins_, height_bin_width_);
-        kernels::bin_displacements(gather_kernel(), own_first, own_last, bins);
-        sync->arrive_and_wait(spin);
-        motion = shares.relative_motion(s - 1, team, all_bins);
-        binned = true;
-      }
-      // Unbinned, the motion is bounded by the displacements: |dx_i - dx_j| <= 2 max |dx|.
-      RelativeMotion now_motion =
-          binned ? motion : RelativeMotion{2.0 * std::sqrt(now_sq) + kReachMargin, 0.0};
-      // The list is complete while no particle has moved skin / 2, or else while no particle
-      // has moved as far as an unlisted base sphere was and the relative motion cannot have
-      // closed an unlisted pair's gap.
-      const bool may_be_incomplete =
-          now_sq > half_skin * half_skin &&
-          (!relative || total.base_clearance_used ||
-           now_motion.may_have_missed_a_pair(skin, max_contact_));
-      if (may_be_incomplete) {
-        // Thread 0 reorders the particles and bins them, the team builds the rows, thread 0
-        // joins them and carries the contacts over.
-        const auto attempt = [&](auto&& part) {
-          try {
-            part();
-          } catch (...) {
-            rebuild_errors[thread] = std::current_exception();
-          }
-        };
-        const auto failed = [&] {
-          return std::any_of(rebuild_errors.begin(), rebuild_errors.end(),
-                             [](const std::exception_ptr& e) { return e != nullptr; });
-        };
-        if (thread == 0) attempt([&] { begin_rebuild(team); });
-        sync->arrive_and_wait(spin);
-        if (failed()) break;
-        attempt([&] { build_rows(thread, team); });
-        sync->arrive_and_wait(spin);
-        if (thread == 0 && !failed()) attempt([&] { finish_rebuild(); });
-        sync->arrive_and_wait(spin);
-        if (failed()) break;
-        reach_sq = kInfinity;  // the imported touching flags are of the positions before
-        now_sq = 0.0;
-        now_motion = RelativeMotion{};
-      }
-      // D of this pass (dem/force_kernel.h): the largest displacement of any particle at the
-      // passes since the last full one, this one included (monotone, so every pair that
-      // touched at one of them is still within the bound); a full pass after each build.
-      const bool full_pass = std::isinf(reach_sq);
-      // A full pass sees every entry: no bound from the partners' bins either (which, after a
-      // rebuild, are also of the bins before).
-      if (full_pass) near_reach.assign(height_bins_, kInfinity);
-      if (!full_pass) {
-        reach_sq = std::max(reach_sq, now_sq);
-        reach_motion = running_max(reach_motion, now_motion);
-      }
-      const auto pass_from = std::chrono::steady_clock::now();
-      kernels::StepTally tally;
-      kernels::PairKernel pairs = pair_kernel();
-      pairs.reach = std::sqrt(reach_sq) + kReachMargin;  // infinite for a full pass
-      pairs.near_reach = near_reach.data();
-      pairs.relative_reach =
-          full_pass ? kInfinity : reach_motion.reach(max_contact_) + kReachMargin;
-      const kernels::RowBlock block = balance.block(list_.row_start, thread);
-      // The rows that list later blocks' particles first; then those threads may go on.
-      const kernels::RowBlock listing = kernels::rows_listing_later_blocks(list_, block);
-      // The later blocks' records that those rows read come from another core's cache:
-      // fetched first, many at a time.
-      kernels::fetch_records_beyond(pairs, list_, block.last);
-      pairs.outbox = &outboxes[static_cast<std::size_t>(thread)];
-      pairs.outbox->contacts.clear();  // the later threads read it before the barrier
-      kernels::pair_pass(pairs, listing, block.last, rolling, batch, tally);
-      passes->publish(thread, static_cast<std::uint64_t>(s + 1));
-      kernels::pair_pass(pairs, {block.first, listing.first}, block.last, rolling, batch, tally);
-      if (full_pass) {  // its touching flags are exact: the maxima count from here
-        reach_sq = now_sq;
-        reach_motion = now_motion;
-      }
-      busy_seconds += seconds_since(pass_from);
-      // The gather drifts this block's particles and reads the cross pairs left by the blocks
-      // before it (later blocks never read this one): both wait for those blocks' rows that
-      // list this block.
-      kernels::GatherKernel gather = gather_kernel();
-      if (block.first > 0) {
-        passes->wait_for_earlier(thread, static_cast<std::uint64_t>(s + 1), spin);
-      }
-      const auto gather_from = std::chrono::steady_clock::now();
-      if (block.first > 0) {
-        kernels::cross_pass(gather, block, rolling,
-                            std::span(outboxes).first(static_cast<std::size_t>(thread)));
-      }
-      const bool open_next_step = s + 1 < steps;
-      TallyShare& share = shares.of_step(s, thread);
-      share.bin_moved_sq.assign(height_bins_, 0.0);
-      gather.bin_moved_sq = share.bin_moved_sq.data();
-      const bool bin_now = relative && now_sq > kBinFrom * kBinFrom * half_skin * half_skin;
-      share.bins.reset(height_bins_, height_bin_width_);
-      DisplacementBins* bins = bin_now ? &share.bins : nullptr;
-      kernels::gather_sweep(gather, block, rolling, open_next_step, tally, bins);
-      busy_seconds += seconds_since(gather_from);
-      share.tally = tally;
-      share.busy_seconds = busy_seconds;
-      sync->arrive_and_wait(spin);
-      // Every thread the same, so all take the same branches.
-      total = shares.total(s, team);
-      shares.near_reach(s, team, near_reach);
-      binned = bin_now;
-      if (binned) motion = shares.relative_motion(s, team, all_bins);
-      if ((state_.step + s + 1) % RowBalance::kInterval == 0) {
-        // Every thread updates its own copy from the same times, so all copies agree.
-        for (int t = 0; t < team; ++t) {
-          const double seconds = shares.of_step(s, t).busy_seconds;
-          busy[t] = seconds - busy_before[t];
-          busy_before[t] = seconds;
-        }
-        balance.update(busy);
-      }
-      large_overlaps += total.large_overlaps;
-      if (thread == 0) {
-        tally_contacts(total);
-        done = s + 1;
-        last = total;
-        warnings = large_overlaps;
-        closing_reach_sq = reach_sq;
-        closing_reach_motion = reach_motion;
-      }
-      if (stability_.failed(total)) break;
+      if (!worker.step(s, steps)) break;
     }
-    if (thread == 0) balance_ = balance;
+    worker.close();
   }
-  for (const std::exception_ptr& error : rebuild_errors) {
+  for (const std::exception_ptr& error : team.rebuild_errors) {
     if (error) std::rethrow_exception(error);
   }
-  moved_max_sq_ = closing_reach_sq;
-  moved_max_motion_ = closing_reach_motion;
+  list_reach_ = team.reach;
   unpack();
-  state_.step += done;
-  state_.large_overlap_warnings += warnings;
-  max_overlap_ = last.max_overlap;
-  if (stability_.failed(last)) throw_unstable(stability_.cause(last));
+  state_.step += team.done;
+  state_.large_overlap_warnings += team.warnings;
+  max_overlap_ = team.last.max_overlap;
+  if (stability_.failed(team.last)) throw_unstable(stability_.cause(team.last));
 }
 
 void Simulation::throw_unstable(const std::string& cause) const {

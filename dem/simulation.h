@@ -36,6 +36,7 @@
 
 #include "dem/contact/hertz_mindlin.h"
 #include "dem/force_kernel.h"
+#include "dem/list_validity.h"
 #include "dem/neighbor_list.h"
 #include "dem/relative_motion.h"
 #include "dem/row_balance.h"
@@ -59,6 +60,12 @@ class Simulation {
   /// Changes the inclination of gravity, g = (sin theta, -cos theta, 0), for the current forces
   /// too.
   void set_theta(double theta_rad);
+  /// Takes dt from the current step on, set for this normal impact speed (recorded in
+  /// State::time_steps); the recent impact speed starts again from zero.
+  void set_time_step(double dt, double impact_speed);
+  /// The fastest normal impact since the last set_time_step() or forget_recent_impacts().
+  double recent_impact_speed() const { return state_.recent_impact_speed; }
+  void forget_recent_impacts() { state_.recent_impact_speed = 0.0; }
 
   /// A complete copy of the current state, contacts included.
   State state() const;
@@ -126,7 +133,11 @@ class Simulation {
   /// Contacts by particle id, for a State (checkpoints), and back into the current list.
   std::vector<Contact> export_contacts() const;
   void import_contacts(const std::vector<Contact>& contacts);
+  /// advance()'s steps in one OpenMP region: StepWorker is a thread's part, StepTeam what the
+  /// threads share (dem/simulation.cpp), ListValidity the list's policy.
   void run(std::int64_t steps);
+  struct StepTeam;
+  class StepWorker;
   kernels::PairKernel pair_kernel();
   kernels::GatherKernel gather_kernel();
   /// sqrt(2 (KE + U) / M), the speed of the mechanical energy (dem/stability.h).
@@ -154,14 +165,12 @@ class Simulation {
   std::vector<Eigen::Vector3d> rolling_;      // per pair, rolling torque on i (with rolling friction only)
   std::vector<std::uint8_t> touching_;        // per pair
   // The early exit of the pair pass (dem/force_kernel.h): per particle, the largest squared
-  // displacement since the list's build; and the largest of any particle since the last pass
-  // over every entry, infinite until that pass has happened for the current list.
+  // displacement since the list's build; and the list policy's running maxima since the last
+  // pass over every entry (infinite until that pass has happened for the current list).
   std::vector<double> moved_sq_;
-  double moved_max_sq_ = 0.0;
-  // The same bound by the relative motion (dem/relative_motion.h), its largest values since that
-  // pass, and what it needs per particle from the build: the height bin and the squared
-  // displacement at which an unlisted base sphere may be met; 2 r_max.
-  RelativeMotion moved_max_motion_;
+  ListValidity::Reach list_reach_;
+  // What the relative bound (dem/relative_motion.h) needs per particle from the build: the
+  // height bin and the squared displacement at which an unlisted base sphere may be met; 2 r_max.
   std::vector<std::int32_t> height_bin_;
   std::vector<double> base_clearance_sq_;
   std::size_t height_bins_ = 1;

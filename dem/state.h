@@ -63,6 +63,15 @@ struct ContactStatistics {
   }
 };
 
+/// A time step taken from `step` (and `time`) on, set for the normal impact speed (the fastest
+/// recent one, sqrt(g d)) by the adaptive rule (dem/time_step.h).
+struct TimeStepChange {
+  std::int64_t step = 0;
+  double time = 0.0;
+  double dt = 0.0;
+  double impact_speed = 0.0;
+};
+
 enum class Phase : std::uint8_t {
   kSettled,  // settle's result; flow tilts it and starts its clock at t = 0
   kFlowing,  // a flow checkpoint; flow continues it
@@ -70,10 +79,13 @@ enum class Phase : std::uint8_t {
 
 struct State {
   SceneConfig scene;
-  double dt = 0.0;          // the resolved time step
+  double dt = 0.0;          // the time step in force
   Phase phase = Phase::kSettled;
   double theta_rad = 0.0;   // inclination the forces were computed for
-  std::int64_t step = 0;    // steps since the start of this phase; time = step * dt
+  std::int64_t step = 0;    // steps since the start of this phase; time(): see below
+  // The time and step at which dt came into force (0 and 0 for a fixed dt).
+  double time_origin = 0.0;
+  std::int64_t step_origin = 0;
   double layer_height = 0.0;  // settled layer height (drivers/settle.h), kept through flow
   Particles particles;
   std::vector<Eigen::Vector3d> base_position;  // fixed base sphere centres (y = 0)
@@ -86,8 +98,12 @@ struct State {
   std::int64_t large_overlap_warnings = 0;
   std::int64_t neighbor_rebuilds = 0;
   ContactStatistics contact_statistics;  // since the start of this phase
+  /// The fastest normal impact since the adaptive rule last looked (dem/drivers/flow.h).
+  double recent_impact_speed = 0.0;
+  /// Every time step an adaptive flow took, the first at t = 0 (empty for a fixed dt).
+  std::vector<TimeStepChange> time_steps;
 
-  double time() const { return static_cast<double>(step) * dt; }
+  double time() const { return time_origin + static_cast<double>(step - step_origin) * dt; }
 };
 
 /// Kinetic energies per particle, in m g d.

@@ -9,6 +9,7 @@
 #include "dem/errors.h"
 #include "dem/neighbor_list.h"
 #include "dem/simulation.h"
+#include "dem/time_step.h"
 
 namespace chuteflow::dem {
 namespace {
@@ -104,27 +105,48 @@ ParticleFrame make_frame(const State& state, bool with_contacts) {
   return frame;
 }
 
-State flow(State state, const FlowConfig& config, const FlowCallbacks& callbacks) {
-  config.validate();
-  state.scene.validate();
-  const double theta = config.theta_rad();
-  const bool fresh = state.phase == Phase::kSettled;
-  if (fresh) {
-    state.phase = Phase::kFlowing;
-    state.step = 0;
-    state.large_overlap_warnings = 0;
-    state.contact_statistics = {};
-    state.neighbor_rebuilds = 0;
-  } else if (state.theta_rad != theta) {
-    throw ConfigError("flow.theta_deg = " + std::to_string(config.theta_deg) +
-                      ": does not match the checkpoint's inclination (" +
-                      std::to_string(state.theta_rad * 180.0 / 3.14159265358979323846) + ")");
-  }
-  const SceneConfig scene = state.scene;
-  const double dt = state.dt;
-  Simulation simulation(std::move(state), config.threads, config.instability);
-  if (fresh) simulation.set_theta(theta);
+namespace {
 
+/// Progress callbacks every progress_interval_s of wall-clock time, and at the end.
+class ProgressMeter {
+ public:
+  ProgressMeter(const FlowCallbacks& callbacks, const Simulation& simulation, double particles)
+      : callbacks_(callbacks),
+        simulation_(simulation),
+        particles_(particles),
+        last_report_(Clock::now()),
+        last_step_(simulation.step_count()) {}
+
+  void after(std::int64_t step, std::int64_t total) {
+    if (!callbacks_.on_progress) return;
+    const auto now = Clock::now();
+    const double elapsed = std::chrono::duration<double>(now - last_report_).count();
+    if (elapsed < callbacks_.progress_interval_s && step != total) return;
+    const double rate =
+        static_cast<double>(step - last_step_) * particles_ / std::max(elapsed, 1e-9);
+    callbacks_.on_progress(
+        Progress{simulation_.time(), step, total, rate,
+                 kinetic_energy_per_particle(simulation_.particles()).total()});
+    last_report_ = now;
+    last_step_ = step;
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  const FlowCallbacks& callbacks_;
+  const Simulation& simulation_;
+  double particles_;
+  Clock::time_point last_report_;
+  std::int64_t last_step_;
+};
+
+// Progress is checked at least this often, between events.
+constexpr std::int64_t kProgressStride = 256;
+
+/// The flow at a fixed dt: events every round(interval / dt) steps.
+void run_fixed(Simulation& simulation, const SceneConfig& scene, const FlowConfig& config,
+               const FlowCallbacks& callbacks, bool fresh) {
+  const double dt = simulation.dt();
   const std::int64_t total = std::llround(config.duration / dt);
   const Schedule samples{steps_for(config.output_interval, dt)};
   const Schedule frames{steps_for(config.profile_interval, dt),
@@ -147,12 +169,7 @@ State flow(State state, const FlowConfig& config, const FlowCallbacks& callbacks
   };
 
   if (fresh) emit(0);
-  using Clock = std::chrono::steady_clock;
-  auto last_report = Clock::now();
-  std::int64_t last_report_step = simulation.step_count();
-  const auto n = static_cast<double>(scene.particle_count);
-  // Progress is checked at least this often, between events.
-  constexpr std::int64_t kProgressStride = 256;
+  ProgressMeter progress(callbacks, simulation, static_cast<double>(scene.particle_count));
   while (simulation.step_count() < total) {
     const std::int64_t step = simulation.step_count();
     std::int64_t next = std::min({total, samples.next_after(step), frames.next_after(step),
@@ -161,18 +178,114 @@ State flow(State state, const FlowConfig& config, const FlowCallbacks& callbacks
     simulation.advance(next - step);
     emit(next);
     if (callbacks.stop_requested && callbacks.stop_requested()) break;
-    if (callbacks.on_progress) {
-      const auto now = Clock::now();
-      const double elapsed = std::chrono::duration<double>(now - last_report).count();
-      if (elapsed >= callbacks.progress_interval_s || next == total) {
-        const double rate =
-            static_cast<double>(next - last_report_step) * n / std::max(elapsed, 1e-9);
-        callbacks.on_progress(Progress{simulation.time(), next, total, rate,
-                                       kinetic_energy_per_particle(simulation.particles()).total()});
-        last_report = now;
-        last_report_step = next;
-      }
+    progress.after(next, total);
+  }
+}
+
+/// The flow at the adaptive dt (dem/time_step.h): the run moves from output sample to output
+/// sample ("ticks"), each a whole number of steps (dt = output_interval / n), and every other
+/// event falls on the ticks, every round(interval / output_interval) of them. At each tick, before
+/// its events, dt is shortened when the recent impacts need it, and may grow back at every
+/// interval of the rule: a function of the state alone, so a resumed run decides the same.
+void run_adaptive(Simulation& simulation, const SceneConfig& scene, const FlowConfig& config,
+                  const FlowCallbacks& callbacks, bool fresh) {
+  const AdaptiveTimeStep& rule = *scene.time_step.adaptive;
+  const double tick = config.output_interval;
+  const auto ticks_of = [&](double interval) {
+    return interval > 0.0 ? std::max<std::int64_t>(1, std::llround(interval / tick)) : 0;
+  };
+  const std::int64_t end_tick = std::max<std::int64_t>(1, std::llround(config.duration / tick));
+  const std::int64_t frame_ticks = ticks_of(config.profile_interval);
+  const std::int64_t first_frame = static_cast<std::int64_t>(std::ceil(config.profile_start / tick - 1e-9));
+  const std::int64_t snapshot_ticks = ticks_of(config.snapshot.interval);
+  const std::int64_t first_snapshot =
+      static_cast<std::int64_t>(std::ceil(config.snapshot.start / tick - 1e-9));
+  const std::int64_t last_snapshot =
+      static_cast<std::int64_t>(std::floor(config.snapshot.end / tick + 1e-9));
+  const std::int64_t checkpoint_ticks = ticks_of(config.checkpoint_interval);
+  const std::int64_t growth_ticks = ticks_of(rule.interval);
+  const auto every = [](std::int64_t k, std::int64_t period, std::int64_t first) {
+    return period > 0 && k >= first && k % period == 0;
+  };
+
+  const auto decide = [&](std::int64_t k) {
+    const double speed = simulation.recent_impact_speed();
+    const double wanted = adaptive_time_step(scene, speed);
+    const double dt = tick / std::ceil(tick / wanted);  // whole steps per tick
+    if (k == 0 || dt < simulation.dt() || (k % growth_ticks == 0 && dt != simulation.dt())) {
+      simulation.set_time_step(dt, speed);
+    } else if (k % growth_ticks == 0) {
+      simulation.forget_recent_impacts();
     }
+  };
+  const auto emit = [&](std::int64_t k) {
+    if (callbacks.on_sample) callbacks.on_sample(make_sample(simulation, scene));
+    const bool frame_due = callbacks.on_frame && every(k, frame_ticks, first_frame);
+    const bool snapshot_due = callbacks.on_snapshot && k <= last_snapshot &&
+                              every(k, snapshot_ticks, first_snapshot);
+    const bool checkpoint_due =
+        callbacks.on_checkpoint && k > 0 && k < end_tick && every(k, checkpoint_ticks, 1);
+    if (!frame_due && !snapshot_due && !checkpoint_due) return;
+    const State current = simulation.state();
+    if (frame_due) callbacks.on_frame(make_frame(current, true));
+    if (snapshot_due) callbacks.on_snapshot(make_frame(current, true));
+    if (checkpoint_due) callbacks.on_checkpoint(current);
+  };
+
+  // A resumed run starts at a tick whose decision and events are done (its checkpoint's).
+  std::int64_t k = std::llround(simulation.time() / tick);
+  if (fresh) {
+    decide(0);
+    emit(0);
+  }
+  ProgressMeter progress(callbacks, simulation, static_cast<double>(scene.particle_count));
+  while (k < end_tick) {
+    const std::int64_t steps = std::llround(tick / simulation.dt());
+    const std::int64_t tick_end = simulation.step_count() + steps;
+    const std::int64_t total_estimate = tick_end + (end_tick - k - 1) * steps;
+    while (simulation.step_count() < tick_end) {
+      simulation.advance(std::min(kProgressStride, tick_end - simulation.step_count()));
+      if (simulation.step_count() == tick_end) break;
+      if (callbacks.stop_requested && callbacks.stop_requested()) return;
+      progress.after(simulation.step_count(), total_estimate);
+    }
+    ++k;
+    if (k < end_tick) decide(k);
+    emit(k);
+    if (callbacks.stop_requested && callbacks.stop_requested()) return;
+    progress.after(simulation.step_count(), k == end_tick ? simulation.step_count() : total_estimate);
+  }
+}
+
+}  // namespace
+
+State flow(State state, const FlowConfig& config, const FlowCallbacks& callbacks) {
+  config.validate();
+  state.scene.validate();
+  const double theta = config.theta_rad();
+  const bool fresh = state.phase == Phase::kSettled;
+  if (fresh) {
+    state.phase = Phase::kFlowing;
+    state.step = 0;
+    state.time_origin = 0.0;
+    state.step_origin = 0;
+    state.time_steps.clear();
+    state.recent_impact_speed = 0.0;
+    state.large_overlap_warnings = 0;
+    state.contact_statistics = {};
+    state.neighbor_rebuilds = 0;
+  } else if (state.theta_rad != theta) {
+    throw ConfigError("flow.theta_deg = " + std::to_string(config.theta_deg) +
+                      ": does not match the checkpoint's inclination (" +
+                      std::to_string(state.theta_rad * 180.0 / 3.14159265358979323846) + ")");
+  }
+  const SceneConfig scene = state.scene;
+  Simulation simulation(std::move(state), config.threads, config.instability);
+  if (fresh) simulation.set_theta(theta);
+  if (scene.time_step.adaptive) {
+    run_adaptive(simulation, scene, config, callbacks, fresh);
+  } else {
+    run_fixed(simulation, scene, config, callbacks, fresh);
   }
   return simulation.state();
 }

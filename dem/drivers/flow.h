@@ -1,10 +1,15 @@
 // flow: tilt a settled bed to theta and integrate it, reporting time series, profile frames,
 // snapshots and checkpoints to the caller through callbacks (no files here).
 //
-// Times are those of the flow phase, t = step dt from the tilt. A sample, frame or checkpoint
-// is emitted at every step that is a multiple of round(interval / dt), including t = 0 for
-// samples; checkpoints are not taken at t = 0. Resuming flow() from a checkpoint reproduces the
-// uninterrupted run bit for bit, callbacks included (after the checkpoint's step).
+// Times are those of the flow phase, from the tilt (State::time()). At a fixed dt a sample,
+// frame or checkpoint is emitted at every step that is a multiple of round(interval / dt),
+// including t = 0 for samples; checkpoints are not taken at t = 0. At an adaptive dt
+// (scene.time_step.adaptive, dem/time_step.h) the run goes from sample to sample, each
+// output_interval a whole number of steps, every other interval rounded to whole output
+// intervals, the duration too; at each sample dt shrinks when the impacts since the last change
+// need it and may grow every rule interval (State::time_steps records each dt). Resuming
+// flow() from a checkpoint reproduces the uninterrupted run bit for bit, callbacks included
+// (after the checkpoint's step).
 #pragma once
 
 #include <cstdint>

@@ -22,6 +22,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -247,6 +248,27 @@ db::StageOutputs flow_stage(const StageWork& work) {
       {"overlap_above_10_percent", {contacts.fraction_above_10_percent(), 0.0}});
   outputs.scalars.push_back({"max_impact_speed", {contacts.max_impact_speed, 0.0}});
   outputs.scalars.push_back({"contact_steps", {static_cast<double>(contacts.contact_steps), 0.0}});
+  outputs.scalars.push_back({"dt", {final_state.dt, 0.0}});
+  if (!final_state.time_steps.empty()) {  // an adaptive dt: its range and every change
+    const auto [fine, coarse] = std::minmax_element(
+        final_state.time_steps.begin(), final_state.time_steps.end(),
+        [](const dem::TimeStepChange& a, const dem::TimeStepChange& b) { return a.dt < b.dt; });
+    outputs.scalars.push_back({"dt_min", {fine->dt, 0.0}});
+    outputs.scalars.push_back({"dt_max", {coarse->dt, 0.0}});
+    outputs.scalars.push_back(
+        {"dt_changes", {static_cast<double>(final_state.time_steps.size() - 1), 0.0}});
+    db::TimeSeries history{"time_steps", {{"t", {}}, {"step", {}}, {"dt", {}}, {"impact_speed", {}}}};
+    for (const dem::TimeStepChange& change : final_state.time_steps) {
+      work.context.log << work.request.title() << ": dt = " << change.dt << " from t = "
+                       << change.time << " (step " << change.step << ", impacts up to "
+                       << change.impact_speed << " sqrt(g d))\n";
+      history.columns[0].values.push_back(change.time);
+      history.columns[1].values.push_back(static_cast<double>(change.step));
+      history.columns[2].values.push_back(change.dt);
+      history.columns[3].values.push_back(change.impact_speed);
+    }
+    outputs.time_series.push_back(std::move(history));
+  }
   if (monitor) {
     outputs.scalars.push_back({"target_error_I", {stop.target_error_I, 0.0}});
     outputs.scalars.push_back({"stopped_at_target", {monitor->reached() ? 1.0 : 0.0, 0.0}});

@@ -14,6 +14,8 @@ chuteflow_add_test(dem_engine_test
     serialization_test.cpp
     settle_test.cpp
     stability_test.cpp
+    list_validity_test.cpp
+    adaptive_time_step_test.cpp
   LIBS chuteflow::dem)
 
 # LIGGGHTS' tangential rule (kLiggghts) term by term and a sliding-to-rolling trajectory.

@@ -139,7 +139,7 @@ TEST(SceneConfig, RejectsUnknownMissingAndMistypedFields) {
 
   config = paper_scene_json();
   config["time_step"] = {{"dt", 1e-4}, {"dt_fraction", 0.02}};
-  EXPECT_THAT(scene_error(config), HasSubstr("scene.time_step.dt: give either dt or dt_fraction"));
+  EXPECT_THAT(scene_error(config), HasSubstr("scene.time_step: give one of dt, dt_fraction and adaptive"));
 }
 
 std::string flow_error(const json& config) {

@@ -194,9 +194,14 @@ std::uint64_t fnv1a(const std::byte* bytes, std::size_t size) {
 std::vector<std::byte> as_version_1(const State& state) {
   State plain = state;
   plain.contact_statistics = {};
+  plain.time_steps.clear();
   std::vector<std::byte> bytes = serialize(plain);
-  const std::size_t tail =
+  // Version 2's impact speeds and contact figures, version 3's time-step origin, recent impact
+  // speed and (empty) history.
+  const std::size_t version_2 =
       plain.contacts.size() * sizeof(float) + 5 * sizeof(std::int64_t) + 2 * sizeof(double);
+  const std::size_t version_3 = 2 * sizeof(double) + sizeof(std::int64_t) + sizeof(std::uint64_t);
+  const std::size_t tail = version_2 + version_3;
   constexpr std::size_t kHeader = 8 + 4 + 8;
   std::uint64_t size = 0;
   std::memcpy(&size, bytes.data() + 12, sizeof(size));

@@ -13,6 +13,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -138,6 +139,29 @@ TEST_F(FlowStage, TargetErrorOfIIsRecordedAndAnUnreachableOneRunsToTheCap) {
       canonical_stage_config(StageKind::flow, flow_request(nlohmann::json::object()).config);
   EXPECT_EQ(with.at("target_error_I"), 1.0e-4);
   EXPECT_FALSE(without.contains("target_error_I")) << "runs made without a target changed key";
+}
+
+TEST_F(FlowStage, AnAdaptiveTimeStepIsStoredWithEveryChange) {
+  StageRequest settle = settle_request();
+  settle.config["time_step"] = {{"adaptive", nlohmann::json::object()}};
+  StageRequest flow_config = flow_request({{"duration", 5.0}});
+  flow_config.inputs.at("settled") = {settle};
+  ASSERT_EQ(run(settle).status, db::Status::kDone) << log_.str();
+  const StageReport flow = run(flow_config);
+  ASSERT_EQ(flow.status, db::Status::kDone) << flow.message;
+  const std::optional<db::TimeSeries> stored =
+      db::Catalog::open(catalog_path()).time_series(flow.execution, "time_steps");
+  ASSERT_TRUE(stored.has_value());
+  const db::TimeSeries& history = *stored;
+  ASSERT_EQ(history.columns.size(), 4u);
+  const std::vector<double>& dt = history.columns[2].values;
+  ASSERT_FALSE(dt.empty());
+  EXPECT_EQ(history.columns[0].values.front(), 0.0);  // the first dt from the tilt
+  EXPECT_EQ(scalar(flow, "dt_changes"), static_cast<double>(dt.size() - 1));
+  EXPECT_EQ(scalar(flow, "dt_min"), *std::min_element(dt.begin(), dt.end()));
+  EXPECT_EQ(scalar(flow, "dt_max"), *std::max_element(dt.begin(), dt.end()));
+  EXPECT_EQ(scalar(flow, "dt"), dt.back());
+  EXPECT_THAT(log_.str(), HasSubstr(": dt = "));
 }
 
 TEST_F(FlowStage, RejectsABadTargetOrSnapshotIntervalNamingTheField) {
