@@ -13,6 +13,7 @@ add_library(chuteflow_pipeline STATIC
   progress_board.cpp
   runner.cpp
   runner_cli.cpp
+  runner_summary.cpp
   shard_merge.cpp
   slurm_executor.cpp
   stage_cli.cpp

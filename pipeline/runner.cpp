@@ -344,7 +344,7 @@ RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions
       if (!is_final(update.state)) continue;
       if (board) board->finished(i);
       if (has_recorded_result(update.state)) {
-        if (on_success) on_success(node, update);
+        const std::string warning = on_success ? on_success(node, update) : std::string();
         ++summary.succeeded;
         skipped.erase(i);
         if (update.state == JobState::kUnstable) {
@@ -354,7 +354,9 @@ RunSummary run_plan(const Plan& plan, const std::vector<Resolution>& resolutions
               << std::flush;
           skip_downstream_of_unstable(i);
         } else {
-          out << "finished  " << node.request.title() << "\n" << std::flush;
+          out << "finished  " << node.request.title() << "\n";
+          if (!warning.empty()) out << "  warning: " << warning << "\n";
+          out << std::flush;
         }
       } else if (skipped.contains(i)) {
         report_skipped(i);

@@ -77,8 +77,9 @@ std::vector<Resolution> resolve_plan(const Plan& plan, Resolver& resolver);
 void print_plan(std::ostream& out, const Plan& plan, const std::vector<Resolution>& resolutions);
 
 /// Called after each job that recorded its result (kSucceeded or kUnstable), before its dependents
-/// are reported (the SLURM path merges the job's shard here).
-using JobFinished = std::function<void(const PlanNode&, const JobUpdate&)>;
+/// are reported (the SLURM path merges the job's shard here); returns the result's warning, printed
+/// under its `finished` line (empty: none).
+using JobFinished = std::function<std::string(const PlanNode&, const JobUpdate&)>;
 
 /// The signal that asks the run to stop, or 0 (polled about once a second).
 using Interruption = std::function<int()>;

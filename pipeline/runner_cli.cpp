@@ -6,6 +6,7 @@
 #include "pipeline/json_fields.h"
 #include "pipeline/local_executor.h"
 #include "pipeline/runner.h"
+#include "pipeline/runner_summary.h"
 #include "pipeline/shard_merge.h"
 #include "pipeline/slurm_executor.h"
 #include "pipeline/stage_cli.h"
@@ -229,11 +230,11 @@ int command_run(RunFlags flags, const char* argv0) {
     return kExitOk;
   }
   if (slurm) merge_leftover_shards(catalog, settings);
-  JobFinished merge;
-  if (slurm) {
-    merge = [&](const PlanNode& node, const JobUpdate&) {
-      const std::filesystem::path shard_path = shard_file(settings, node.request);
-      if (!std::filesystem::exists(shard_path)) return;  // the job found its result up to date
+  // A cluster job's shard is merged first; then the catalog has the result and its warning.
+  const JobFinished on_result = [&](const PlanNode& node, const JobUpdate&) {
+    const std::filesystem::path shard_path = shard_file(settings, node.request);
+    // (A job that found its result up to date wrote no shard.)
+    if (slurm && std::filesystem::exists(shard_path)) {
       db::OpenOptions read_only;
       read_only.read_only = true;
       read_only.create_if_missing = false;
@@ -241,8 +242,10 @@ int command_run(RunFlags flags, const char* argv0) {
       const MergeReport report = merge_shard(catalog, shard);
       std::cout << "merged    " << node.request.title() << ": " << report.merged
                 << " execution(s) into " << flags.catalog << "\n";
-    };
-  }
+    }
+    Resolver now = make_resolver(catalogs);
+    return stage_warning(now.resolve(node.request));
+  };
   const InterruptScope interrupt;
   ProgressBoardOptions display;
   display.workflow = workflow.name;
@@ -250,12 +253,15 @@ int command_run(RunFlags flags, const char* argv0) {
   display.columns = terminal_columns();
   ProgressBoard board(std::cout, display);
   const RunSummary summary =
-      run_plan(plan, resolutions, *executor, settings, false, std::cout, merge,
+      run_plan(plan, resolutions, *executor, settings, false, std::cout, on_result,
                [&interrupt] { return interrupt.received(); }, &board);
   if (summary.interrupted_by != 0) return 128 + summary.interrupted_by;
   // What the catalog says now.
   Resolver after = make_resolver(catalogs);
-  if (summary.submitted == 0) return run_exit_code(summary, report_unstable(plan, after));
+  if (summary.submitted == 0) {
+    print_run_results(std::cout, plan, after, catalog);
+    return run_exit_code(summary, report_unstable(plan, after));
+  }
 
   int up_to_date = 0;
   for (const PlanNode& node : plan.nodes) {
@@ -267,6 +273,7 @@ int command_run(RunFlags flags, const char* argv0) {
             << " of " << plan.nodes.size() << " stages have their result\n";
   if (summary.simulations == 0)
     std::cout << "no simulation ran: fit/predict read the catalog only\n";
+  print_run_results(std::cout, plan, after, catalog);
   return run_exit_code(summary, report_unstable(plan, after));
 }
 
@@ -322,6 +329,9 @@ int command_status(const RunFlags& flags) {
       const auto contacts =
           report::contact_figures(catalog->scalars(resolution.existing->execution.id));
       if (contacts) std::cout << std::setw(10) << "" << contact_text(*contacts) << "\n";
+    }
+    if (const std::string warning = stage_warning(resolution); !warning.empty()) {
+      std::cout << std::setw(10) << "" << "warning: " << warning << "\n";
     }
   }
   return kExitOk;

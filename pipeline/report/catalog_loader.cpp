@@ -488,6 +488,16 @@ void complete_predicted_profiles(const std::vector<LawSource>& sources, ReportDa
 
 }  // namespace
 
+std::string warning_of(const db::Execution& e) {
+  if (e.status == db::Status::kRunning || e.status == db::Status::kFailed ||
+      e.status == db::Status::kCancelled) {
+    return {};
+  }
+  // fit::predict's note for an answer inside the calibrated range (fit/predict.cpp).
+  if (e.key.stage == "predict" && e.message.starts_with("answered from fitted laws")) return {};
+  return e.message;
+}
+
 std::optional<ContactFigures> contact_figures(const std::vector<db::NamedValue>& scalars) {
   const auto max_overlap = scalar(scalars, "max_overlap");
   if (!max_overlap) return std::nullopt;
@@ -517,7 +527,8 @@ ReportData load_report_data(const db::Catalog& catalog, const ReportFilter& filt
     label.run_id = std::to_string(e.id.value);
     data.runs.push_back({std::move(label), e.key.stage, std::string(db::to_string(e.status)),
                          e.wall_time.value_or(stamped),
-                         e.particle_steps_per_second.value_or(kMissing), e.message});
+                         e.particle_steps_per_second.value_or(kMissing),
+                         e.status == db::Status::kFailed ? e.message : warning_of(e)});
     // A run that did not become steady still shows its approach (Fig. 3) and, in Fig. 15, why
     // it has no steady window.
     if (e.key.stage == "sample" && has_flow_outcome(e.status) && e.status != db::Status::kDone) {

@@ -25,6 +25,7 @@
 
 #include <filesystem>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace chuteflow::pipeline::report {
@@ -40,6 +41,12 @@ struct ReportFilter {
 /// A flow's contact figures from its scalars; none when it stored none (a catalog older than
 /// these scalars). The label is left to the caller.
 std::optional<ContactFigures> contact_figures(const std::vector<db::NamedValue>& scalars);
+
+/// The warning an execution's message carries, empty when none: the message of a run that has a
+/// result (a prediction outside its laws' calibrated range, unidentifiable laws, a flow that came
+/// to rest, a momentum balance off, the cause of an unstable run), but not a note (a prediction
+/// answered inside the range says so) nor a failure's error.
+std::string warning_of(const db::Execution& e);
 
 ReportData load_report_data(const db::Catalog& catalog, const ReportFilter& filter = {});
 

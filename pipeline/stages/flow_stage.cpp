@@ -66,15 +66,6 @@ accuracy::ConvergenceMonitor stop_monitor(const StopSettings& stop, const FoundE
   return accuracy::ConvergenceMonitor(target, config);
 }
 
-/// Where the run's VTK snapshots go: FOLDER/<first 12 hex of the run key>, a relative FOLDER
-/// taken from the catalog's folder.
-std::filesystem::path vtk_folder(const VtkSettings& vtk, const db::Catalog& catalog,
-                                 const std::string& key_hash) {
-  std::filesystem::path folder = vtk.folder;
-  if (folder.is_relative()) folder = catalog.path().parent_path() / folder;
-  return std::filesystem::absolute(folder / key_hash.substr(0, 12));
-}
-
 /// The state and record of the best intact checkpoint of an interrupted run with this key, or
 /// nullopt (start from t = 0). A damaged checkpoint (its bytes fail their hash, its file is gone,
 /// or it does not decode) is set aside, said so, and the previous one tried.
@@ -156,7 +147,7 @@ db::StageOutputs flow_stage(const StageWork& work) {
   std::unique_ptr<report::VtkSnapshotSeries> snapshots;
   if (vtk.interval > 0.0) {
     snapshots = std::make_unique<report::VtkSnapshotSeries>(
-        vtk_folder(vtk, catalog, work.resolution.key_hash), "flow", report::VtkSnapshotOptions{},
+        vtk.run_folder(catalog.path(), work.resolution.key_hash), "flow", report::VtkSnapshotOptions{},
         report::VtkBase{state.base_position, state.base_radius});
     if (start_time > 0.0) snapshots->keep_until(start_time);
     work.context.log << work.request.title() << ": VTK snapshots every " << vtk.interval << " in "

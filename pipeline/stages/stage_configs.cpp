@@ -65,6 +65,13 @@ VtkSettings VtkSettings::from_json(const nlohmann::json& config) {
   return settings;
 }
 
+std::filesystem::path VtkSettings::run_folder(const std::filesystem::path& catalog,
+                                              const std::string& key_hash) const {
+  std::filesystem::path base = folder;
+  if (base.is_relative()) base = catalog.parent_path() / base;
+  return std::filesystem::absolute(base / key_hash.substr(0, 12));
+}
+
 nlohmann::json VtkSettings::to_json() const {
   return {{"interval", interval}, {"start", start}, {"end", end}, {"folder", folder}};
 }

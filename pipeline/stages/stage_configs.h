@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,9 @@ struct VtkSettings {
   double start = 0.0;
   double end = 0.0;
   std::string folder = "vtk";
+  /// Where the run with this key writes: FOLDER/<first 12 hex of the key>, absolute.
+  std::filesystem::path run_folder(const std::filesystem::path& catalog,
+                                   const std::string& key_hash) const;
   /// Throws InputError naming the field and the bound.
   static VtkSettings from_json(const nlohmann::json& config);
   nlohmann::json to_json() const;

@@ -143,7 +143,28 @@ TEST_F(EndToEnd, SecondRunIsUpToDateAndAKilledFlowResumesBitForBit) {
                                         "no bulk region"}),
               ::testing::Contains(rows[0].at("status").get<std::string>()));
   EXPECT_EQ(rows[0].at("status") == "steady", !rows[0].at("I").is_null()) << rows.dump();
-  // status shows the flow's overlaps beside its state.
+  // The end of the run: the results table, the warnings, where the catalog is.
+  EXPECT_THAT(text("a1.log"), ::testing::ContainsRegex(
+                                  "results \\(every column: chuteflow query bulk\\):\n"
+                                  "  theta +verdict +I +phi +mu +scene\n"
+                                  "  24 +" + rows[0].at("status").get<std::string>()));
+  EXPECT_THAT(text("a1.log"), HasSubstr("catalog: " + (dir_ / "a.db").string() + "\n"));
+  // A sample's message (a 20 t0 flow of 200 grains often comes to rest or has no bulk region) is
+  // a warning under its line, in the list at the end and in status.
+  std::string sample_message;
+  {
+    db::ExecutionFilter filter;
+    filter.stage = "sample";
+    const db::Catalog catalog = db::Catalog::open(dir_ / "a.db");
+    sample_message = catalog.executions(filter).at(0).message;
+  }
+  if (!sample_message.empty()) {
+    EXPECT_THAT(text("a1.log"), HasSubstr("finished  sample theta_deg=24\n  warning: " +
+                                          sample_message + "\n"));
+    EXPECT_THAT(text("a1.log"),
+                HasSubstr("warnings:\n  sample theta_deg=24: " + sample_message + "\n"));
+  }
+  // status shows the flow's overlaps beside its state, and the stages' warnings.
   ASSERT_EQ(wait_for(start(CHUTEFLOW_BIN_DIR "/chuteflow status tiny.json --catalog a.db",
                            "status.log")),
             0);
@@ -153,6 +174,9 @@ TEST_F(EndToEnd, SecondRunIsUpToDateAndAKilledFlowResumesBitForBit) {
                                       "> 0.05 d, [0-9.e-]+ % > 0.1 d, fastest impact [0-9.e-]+ "
                                       "sqrt\\(g d\\)\n"))
       << text("status.log");
+  if (!sample_message.empty()) {
+    EXPECT_THAT(text("status.log"), HasSubstr("  warning: " + sample_message + "\n"));
+  }
   ASSERT_EQ(run("a.db", "a2.log"), 0) << text("a2.log");
   EXPECT_THAT(text("a2.log"), HasSubstr("everything is up to date"));
   EXPECT_THAT(text("a2.log"), ::testing::Not(HasSubstr("started")));
@@ -160,8 +184,15 @@ TEST_F(EndToEnd, SecondRunIsUpToDateAndAKilledFlowResumesBitForBit) {
   // Editing the angle reruns that scene's flow and sample only: the settled bed is shared.
   std::string edited = kTinyWorkflow;
   edited.replace(edited.find("[24]"), 4, "[25]");
+  // With VTK snapshots: the end of the run says where they are.
+  edited.replace(edited.find("\"checkpoint_interval\": 2"), 24,
+                 "\"checkpoint_interval\": 2, \"vtk\": {\"interval\": 10}");
   std::ofstream(dir_ / "tiny25.json") << edited;
   ASSERT_EQ(run("a.db", "a3.log", "tiny25.json"), 0) << text("a3.log");
+  EXPECT_THAT(text("a3.log"), ::testing::ContainsRegex("\nVTK:     flow theta_deg=25: " +
+                                                       dir_.string() +
+                                                       "/vtk/[0-9a-f]+/flow\\.vtk\\.series\n"))
+      << text("a3.log");
   EXPECT_THAT(text("a3.log"), HasSubstr("[up to date] settle"));
   EXPECT_THAT(text("a3.log"), HasSubstr("started   flow theta_deg=25"));
   EXPECT_THAT(text("a3.log"), HasSubstr("started   sample theta_deg=25"));

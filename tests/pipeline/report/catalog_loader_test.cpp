@@ -339,6 +339,28 @@ TEST_F(CatalogLoaderTest, CompletesFig14WithThePredictionsWithoutNormalStressDif
   EXPECT_GT(std::abs(without.inertial_number - with.state->inertial), 0.01);
 }
 
+// A result's message is a warning; a prediction answered inside its range only says so, and a
+// failure's message is its error, not a warning.
+TEST(WarningOf, TheMessagesOfResultsButNotNotesNorErrors) {
+  db::Execution e;
+  e.key.stage = "predict";
+  e.status = db::Status::kDone;
+  e.message = "outside the calibrated range (θ = 38°; calibrated on θ ∈ [22, 30]°): DEM needed";
+  EXPECT_EQ(warning_of(e), e.message);
+  e.message = "answered from fitted laws, calibrated on θ ∈ [22, 30]°";
+  EXPECT_EQ(warning_of(e), "");
+  e.key.stage = "sample";
+  e.status = db::Status::kArrested;
+  e.message = "the flow came to rest";
+  EXPECT_EQ(warning_of(e), "the flow came to rest");
+  e.status = db::Status::kFailed;
+  e.message = "sample: input flow artifact is damaged";
+  EXPECT_EQ(warning_of(e), "");
+  e.status = db::Status::kDone;
+  e.message.clear();
+  EXPECT_EQ(warning_of(e), "");
+}
+
 TEST_F(CatalogLoaderTest, AnEmptyCatalogGivesEmptyData) {
   auto catalog = db::Catalog::open(dir_ / "empty.db");
   const ReportData data = load_report_data(catalog, {"empty", {}, {}});
