@@ -52,3 +52,9 @@ chuteflow_add_test(pipeline_corpus_test SOURCES corpus_test.cpp LIBS chuteflow::
 target_compile_definitions(pipeline_corpus_test PRIVATE
   CHUTEFLOW_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(pipeline_corpus_test chuteflow settle flow sample fit predict)
+
+# The docs are references: no machine's temporary paths in them (a catalog's own store/tmp/ is a
+# folder of the product), and docs/performance.md holds the current figures in at most 300 lines.
+add_test(NAME docs_reference_test
+  COMMAND sh -c "! grep -rn '/tmp/' docs README.md | grep -v 'store/tmp/' && test $(wc -l < docs/performance.md) -le 300"
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
