@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <map>
 
 namespace chuteflow::pipeline::report {
@@ -227,6 +229,25 @@ FigureSection prediction_figures(const ReportData& data, const ReportOptions& op
   return section;
 }
 
+namespace {
+
+/// A configuration's setting as a point's label: "box-10.0 (1/3 seeds)" -> "box-10",
+/// "E-10000000.0" -> "E-1e+07" (the seed counts are in the study's summary).
+std::string setting_label(const std::string& configuration) {
+  std::string label = configuration.substr(0, configuration.find(" ("));
+  const std::size_t dash = label.rfind('-');
+  if (dash == std::string::npos) return label;
+  const std::string number = label.substr(dash + 1);
+  char* end = nullptr;
+  const double value = std::strtod(number.c_str(), &end);
+  if (number.empty() || *end != '\0') return label;
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", value);
+  return label.substr(0, dash + 1) + text;
+}
+
+}  // namespace
+
 FigureSection accuracy_figures(const ReportData& data, const ReportOptions&) {
   FigureSection section{"accuracy",
                         "Speed and accuracy",
@@ -265,11 +286,13 @@ FigureSection accuracy_figures(const ReportData& data, const ReportOptions&) {
         "no accuracy-study points (bench/accuracy/results/accuracy_points.json, written by "
         "bench/accuracy/combine.py from the runs of workflows/accuracy.json)";
     std::vector<double> in_x, in_y, out_x, out_y, front_x, front_y;
+    std::vector<std::string> in_labels, out_labels;
     for (const auto& p : data.accuracy) {
       if (p.quantity != q) continue;
       const bool within = std::isfinite(p.z) && p.z <= 2.0;
       (within ? in_x : out_x).push_back(p.cost_s);
       (within ? in_y : out_y).push_back(p.relative_error);
+      (within ? in_labels : out_labels).push_back(setting_label(p.configuration));
     }
     for (std::size_t k : pareto_front(data.accuracy, q)) {
       front_x.push_back(data.accuracy[k].cost_s);
@@ -278,9 +301,11 @@ FigureSection accuracy_figures(const ReportData& data, const ReportOptions&) {
     // Open squares on the line: a front of one configuration is still marked.
     panel.plot.series.push_back(
         Series{"Pareto front", SeriesStyle::kLinesPoints, 2, 4, {front_x, front_y}});
-    panel.plot.series.push_back(Series{"within error", SeriesStyle::kPoints, 0, 7, {in_x, in_y}});
+    // Each point labelled with its setting.
     panel.plot.series.push_back(
-        Series{"outside error", SeriesStyle::kPoints, 1, 6, {out_x, out_y}});
+        Series{"within error", SeriesStyle::kPoints, 0, 7, {in_x, in_y}, in_labels});
+    panel.plot.series.push_back(
+        Series{"outside error", SeriesStyle::kPoints, 1, 6, {out_x, out_y}, out_labels});
     section.panels.push_back(std::move(panel));
   }
   return section;

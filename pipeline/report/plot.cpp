@@ -105,6 +105,12 @@ std::string plot_clause(const Series& s, const std::string& source, std::size_t 
       break;
   }
   out << (s.title.empty() ? " notitle" : " title " + gnuplot_quote(s.title));
+  if (!s.labels.empty()) {
+    // The label is the data file's last column, a quoted string.
+    out << ", \\\n  '' index " << index << " using 1:2:" << s.columns.size() + 1
+        << " with labels left offset char 0.6,0.4 font ',8' noenhanced textcolor rgb '#555555'"
+           " notitle";
+  }
   return out.str();
 }
 
@@ -170,6 +176,11 @@ std::string gnuplot_data(const Plot& plot) {
           out << v;
         else
           out << "NaN";
+      }
+      if (!s.labels.empty()) {
+        std::string label = r < s.labels.size() ? s.labels[r] : "";
+        std::erase(label, '"');  // the column is a double-quoted string
+        out << " \"" << label << '"';
       }
       out << '\n';
     }

@@ -25,6 +25,9 @@ struct Series {
   int colour = 0;      // index into the report's palette
   int point_type = 7;  // gnuplot point type (7 filled circle, 5 filled square, ...)
   std::vector<std::vector<double>> columns;
+  /// Empty, or one text per row, written in small type beside its point (e.g. the setting of an
+  /// accuracy-study configuration).
+  std::vector<std::string> labels = {};
 
   bool has_finite_point() const;
 };

@@ -1,3 +1,4 @@
+#include "pipeline/report/figures.h"
 #include "pipeline/report/plot.h"
 
 #include <gmock/gmock.h>
@@ -72,6 +73,29 @@ TEST(PlotTest, AFlatXRangeIsWidenedSoThatTickLabelsDoNotCollide) {
   plot.series.push_back({"more", SeriesStyle::kPoints, 1, 7, {{0.4}, {0.56}}});
   EXPECT_THAT(gnuplot_script(plot, "p.dat", "p.png", PlotStyle{}),
               HasSubstr("set xrange [*:*]\n"));
+}
+
+// A point's label is the data file's last column, drawn by a labels clause on the same block.
+TEST(PlotTest, PointsCarryTheirLabels) {
+  Plot plot;
+  plot.series.push_back(
+      {"runs", SeriesStyle::kPoints, 0, 7, {{1.0, 2.0}, {3.0, 4.0}}, {"dt-0.04", "a \"b\""}});
+  EXPECT_EQ(gnuplot_data(plot), "1 3 \"dt-0.04\"\n2 4 \"a b\"\n\n\n");
+  EXPECT_THAT(gnuplot_script(plot, "p.dat", "p.png", PlotStyle{}),
+              HasSubstr("'' index 0 using 1:2:3 with labels left"));
+}
+
+// The speed-accuracy chart labels each configuration's point with its setting.
+TEST(PlotTest, TheAccuracyChartLabelsEachPointWithItsSetting) {
+  ReportData data;
+  data.accuracy = {{"I", "box-10.0 (1/3 seeds)", 100.0, 0.05, 1.0},
+                   {"I", "E-10000000.0", 50.0, 0.2, 5.0},
+                   {"phi", "dt-0.04", 10.0, 0.01, 1.0}};
+  const FigureSection section = accuracy_figures(data, ReportOptions{});
+  const Plot& plot = section.panels.at(0).plot;  // I
+  ASSERT_EQ(plot.series.size(), 3u);
+  EXPECT_EQ(plot.series[1].labels, (std::vector<std::string>{"box-10"}));    // within error
+  EXPECT_EQ(plot.series[2].labels, (std::vector<std::string>{"E-1e+07"}));  // outside
 }
 
 }  // namespace
