@@ -220,6 +220,7 @@ struct FitLaw {
 
 /// A joint fit over a set of runs.
 struct FitResult {
+  std::string method = "points";  // "points" (bulk averages) or "profiles" (the global fit)
   std::vector<FitLaw> laws;
   /// Row-major covariance over all parameters, in the order laws[0].parameters...,
   /// laws[1].parameters...; size n*n with n the total parameter count, or empty.

@@ -60,6 +60,7 @@ FitResult read_fit_body(Connection& connection, std::int64_t fit_id, const State
   fit.total = stats(head, 2);
   fit.options = nlohmann::json::parse(head.text(8));
   fit.solver_report = head.text(9);
+  fit.method = head.text(10);
   Statement laws(connection,
                  "SELECT id, law, model, chi2, points, dof, chi2_per_dof, aic, bic FROM fit_law "
                  "WHERE fit_id = ? ORDER BY ordinal");
@@ -90,7 +91,7 @@ std::vector<FitRecord> read_fits_where(Connection& connection, std::string_view 
                                        std::optional<std::int64_t> value) {
   Statement head(connection,
                  "SELECT id, execution_id, chi2, points, dof, chi2_per_dof, aic, bic, "
-                 "options_json, solver_report FROM fit_result WHERE " +
+                 "options_json, solver_report, method FROM fit_result WHERE " +
                      std::string(condition) + " ORDER BY id");
   if (value) head.bind_all(*value);
   std::vector<FitRecord> fits;

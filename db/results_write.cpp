@@ -153,11 +153,13 @@ void bind_stats(Statement& statement, int first, const ResidualStats& stats) {
 std::int64_t insert_fit(Connection& connection, ExecutionId execution, const FitResult& fit) {
   Statement insert(connection,
                    "INSERT INTO fit_result (execution_id, chi2, points, dof, chi2_per_dof, aic, "
-                   "bic, options_json, solver_report) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
+                   "bic, options_json, solver_report, method) "
+                   "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   insert.bind_all(execution.value);
   bind_stats(insert, 2, fit.total);
   insert.bind(8, fit.options.dump());
   insert.bind(9, fit.solver_report);
+  insert.bind(10, fit.method);
   insert.run();
   const std::int64_t fit_id = sqlite::last_insert_id(connection);
 
@@ -230,6 +232,10 @@ void insert_predictions(Connection& connection, ExecutionId execution,
 }
 
 void validate_fit(const FitResult& fit) {
+  if (fit.method != "points" && fit.method != "profiles") {
+    throw InvalidArgumentError("outputs.fit.method = '" + fit.method +
+                               "': must be \"points\" or \"profiles\"");
+  }
   std::size_t parameters = 0;
   for (std::size_t l = 0; l < fit.laws.size(); ++l) {
     const std::string field = "outputs.fit." + indexed("laws", l);

@@ -461,8 +461,20 @@ FROM (SELECT p.id AS prediction_id, p.execution_id AS run_id, p.theta_deg,
 WHERE predicted IS NOT NULL AND measured IS NOT NULL AND measured != 0;
 )sql";
 
+// Version 5: a fit's method, "points" (the bulk averages) or "profiles" (the global fit of the
+// profiles through the momentum balance); every fit before it was a points fit.
+constexpr const char* kVersion5 = R"sql(
+ALTER TABLE fit_result ADD COLUMN method TEXT NOT NULL DEFAULT 'points';
+
+DROP VIEW fits;
+CREATE VIEW fits AS
+SELECT f.id AS fit_id, f.execution_id AS run_id, f.method, l.model, l.law, p.name AS parameter,
+       p.value, p.std_err, p.identifiable
+FROM fit_parameter p JOIN fit_law l ON l.id = p.law_id JOIN fit_result f ON f.id = l.fit_id;
+)sql";
+
 constexpr std::array<const char*, kVersion> kMigrations = {kVersion1, kVersion2, kVersion3,
-                                                              kVersion4};
+                                                           kVersion4, kVersion5};
 
 constexpr char kSqliteMagic[] = "SQLite format 3";  // followed by a NUL byte: 16 bytes
 

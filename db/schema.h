@@ -19,7 +19,8 @@ namespace chuteflow::db::schema {
 ///   4  the `lineage` view (each execution's flow, settle, scene and inclination); `bulk`,
 ///      `time_series`, `profiles` and `spectra` carry those ids, `bulk.theta_deg` is the
 ///      workflow's value, `prediction_errors` compares predictions with steady DEM runs
-inline constexpr int kVersion = 4;
+///   5  fit_result gains method ("points" or "profiles"), shown by the `fits` view
+inline constexpr int kVersion = 5;
 
 /// PRAGMA application_id of every catalog ("CFLW").
 inline constexpr std::int32_t kApplicationId = 0x43464C57;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include "fit/errors.h"
@@ -28,21 +29,17 @@ double chi2_of(ceres::Problem& problem, const std::vector<ceres::ResidualBlockId
 }
 
 /// The parameters (flattened over blocks) that the Jacobian's numerical null space involves,
-/// from the SVD of the column-normalised Jacobian (scale-free).
-std::vector<bool> null_space_parameters(ceres::Problem& problem,
-                                        const std::vector<LawBlock>& blocks,
-                                        double min_reciprocal_condition_number) {
+/// from the SVD of the column-normalised Jacobian (scale-free); nullopt where the Jacobian cannot
+/// be evaluated at the solution (a profile fit whose laws give some run no steady flow there):
+/// then no parameter is determined.
+std::optional<std::vector<bool>> null_space_parameters(ceres::Problem& problem,
+                                                       const std::vector<LawBlock>& blocks,
+                                                       double min_reciprocal_condition_number) {
   ceres::Problem::EvaluateOptions eval;
   for (const auto& b : blocks)
     eval.parameter_blocks.push_back(const_cast<double*>(b.values.data()));
   ceres::CRSMatrix crs;
-  std::size_t total = 0;
-  for (const auto& b : blocks) total += b.values.size();
-  // A residual block that cannot be evaluated at the solution (a profile fit whose laws give
-  // some run no steady flow there) leaves no Jacobian: no parameter is determined.
-  if (!problem.Evaluate(eval, nullptr, nullptr, nullptr, &crs)) {
-    return std::vector<bool>(total, true);
-  }
+  if (!problem.Evaluate(eval, nullptr, nullptr, nullptr, &crs)) return std::nullopt;
   Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
   for (int r = 0; r < crs.num_rows; ++r) {
     for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) jacobian(r, crs.cols[k]) = crs.values[k];
@@ -224,14 +221,22 @@ FitResult assemble(ceres::Problem& problem, std::vector<LawBlock>& blocks,
                                 ? result.chi2_per_dof
                                 : 1.0;  // a NaN p-value (no dof) compares false: unscaled
 
-  const std::vector<bool> null_space =
+  std::size_t total = 0;
+  for (const auto& b : blocks) total += b.values.size();
+  const std::optional<std::vector<bool>> evaluated =
       null_space_parameters(problem, blocks, options.min_reciprocal_condition_number);
+  const std::vector<bool> null_space = evaluated.value_or(std::vector<bool>(total, true));
   const bool rank_deficient =
       std::find(null_space.begin(), null_space.end(), true) != null_space.end();
   bool full_rank = false;
+  // Ceres' covariance evaluates the same Jacobian and does not survive its failure (SIGSEGV in
+  // the dense SVD): without a Jacobian the covariance stays NaN.
+  const auto n_total = static_cast<Eigen::Index>(total);
   const Eigen::MatrixXd covariance =
-      result.covariance_scale *
-      covariance_of(problem, blocks, options, rank_deficient, &full_rank);
+      evaluated
+          ? Eigen::MatrixXd(result.covariance_scale *
+                            covariance_of(problem, blocks, options, rank_deficient, &full_rank))
+          : Eigen::MatrixXd::Constant(n_total, n_total, std::numeric_limits<double>::quiet_NaN());
   result.covariance_computed = covariance.allFinite() || full_rank;
 
   std::vector<bool> identifiable;

@@ -77,7 +77,11 @@ Plan build_plan(const Workflow& workflow) {
       StageRequest request;
       request.stage = StageKind::fit;
       request.label = fit.name + "/" + model;
-      request.config = {{"where", fit.where}, {"model", model}, {"options", fit.options}};
+      request.config = {{"name", fit.name},
+                        {"where", fit.where},
+                        {"model", model},
+                        {"method", fit.method},
+                        {"options", fit.options}};
       request.upstream() = runs;
       const std::string label = request.label;
       fit_nodes[label] = builder.add(std::move(request), samples);

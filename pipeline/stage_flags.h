@@ -22,6 +22,8 @@ struct StageFlags {
   std::string flow;  // sample: execution id or key hash of the flow
   std::string where;
   std::string model = "mk";
+  std::string method = "auto";
+  std::string name = "manual";
   std::string laws = "patro2024";
   std::optional<double> settled_height;
   bool json = false;

@@ -76,10 +76,11 @@ const std::array<StageDeclaration, 6> kStages = {{
         .upstream = StageKind::sample,
         .command = "fit",
         .description =
-            "fit: joint fit of mu(I), phi(I), N1/P, N2/P over the bulk rows of the sampled runs\n"
-            "matching --where (an SQL expression over the catalog's bulk view; steady rows\n"
-            "only). Reads only the catalog; runs no simulation. Writes: the fit (laws,\n"
-            "parameters, covariance).",
+            "fit: joint fit of mu(I), phi(I), N1/P, N2/P over the sampled runs matching\n"
+            "--where (an SQL expression over the catalog's bulk view; steady rows only), by\n"
+            "--method points (bulk averages) or profiles (the global fit of the profiles).\n"
+            "Reads only the catalog; runs no simulation. Writes: the fit (laws, parameters,\n"
+            "full covariance) and its leave-one-out judgement of both methods.",
         .selects_runs = true,
         .input_policy = InputPolicy::kGathered,
         .merge_policy = MergePolicy::kAfterMerge,
@@ -98,8 +99,8 @@ const std::array<StageDeclaration, 6> kStages = {{
         .command = "predict",
         .description =
             "predict: the steady bulk flow (I, phi, H, mu) at --theta from the laws of a fit\n"
-            "(--laws FIT-EXECUTION-ID) or the paper's (--laws patro2024). Reads only the "
-            "catalog.\n"
+            "(--laws NAME/MODEL as a workflow names it, or FIT-EXECUTION-ID) or the paper's\n"
+            "(--laws patro2024). Reads only the catalog.\n"
             "Writes: the prediction; --json also prints it.",
         .creates_catalog = true,
         .merge_policy = MergePolicy::kAfterMerge,

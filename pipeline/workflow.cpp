@@ -128,6 +128,11 @@ FitSpec parse_fit(const nlohmann::json& object, const std::string& where, std::s
                         "must be one of \"mk\", \"jfp\"");
     }
   }
+  fit.method = fields.string("method", fit.method);
+  if (fit.method != "auto" && fit.method != "points" && fit.method != "profiles") {
+    throw_field_error(fields.field_path("method"), fit.method,
+                      "must be one of \"points\", \"profiles\", \"auto\"");
+  }
   fit.options = fields.object("options");
   fields.reject_unknown();
   return fit;

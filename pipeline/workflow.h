@@ -5,10 +5,11 @@
 //   name, description                         strings
 //   scene, flow, sample                       base configs of the settle, flow and sample stages
 //   studies: [{name, set, vary, cases}]       each study is  set ∘ (product of vary axes) × cases;
-//                                             keys are dotted paths "scene.x", "flow.theta_deg", ...
-//                                             a vary axis is a list or a range {from, to, step}
+//                                             keys are dotted paths "scene.x", "flow.theta_deg",
+//                                             ... a vary axis is a list or a range {from, to, step}
 //   stages: ["settle", "flow", "sample"]      which per-scene stages run (a prefix of that chain)
-//   fits: [{name, where, models, options}]    one fit per model over the runs matching `where`
+//   fits: [{name, where, models, method, options}]  one fit per model over the runs matching
+//                                             `where`, by method points | profiles | auto
 //   predictions: [{laws, theta_deg, options}] laws "patro2024" or "<fit name>/<model>"
 //   report: {enabled, output}
 //   slurm: {partition, account, time_limit, extra, arrays}
@@ -41,6 +42,8 @@ struct FitSpec {
   std::string name;
   std::string where;  // a filter over the catalog's runs, e.g. "theta_deg <= 38"; empty: all
   std::vector<std::string> models;
+  /// "points", "profiles", or "auto": profiles from 3 steady runs on (docs/rheology.md).
+  std::string method = "auto";
   nlohmann::json options = nlohmann::json::object();
 };
 

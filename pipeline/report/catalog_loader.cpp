@@ -238,6 +238,24 @@ void load_sample(const db::Catalog& catalog, const Runs& runs, const db::Executi
   load_series(catalog, runs, e, data);
 }
 
+/// The fit stage's scalars out_of_sample.<method>.{chi2_per_sample, rms_bulk_pull,
+/// predicted_runs}, one row per method.
+void load_out_of_sample(const db::Catalog& catalog, const db::Execution& e, ReportData& data) {
+  const std::string fit = e.key.config.value("name", "fit") + "/" + e.key.config.value("model", "");
+  for (const char* method : {"points", "profiles"}) {
+    OutOfSampleRow row{fit, method};
+    const std::string prefix = std::string("out_of_sample.") + method + ".";
+    bool any = false;
+    for (const auto& s : catalog.scalars(e.id)) {
+      if (s.name == prefix + "chi2_per_sample") row.chi2_per_sample = s.measured.value;
+      if (s.name == prefix + "rms_bulk_pull") row.rms_bulk_pull = s.measured.value;
+      if (s.name == prefix + "predicted_runs") row.predicted_runs = s.measured.value;
+      any = any || s.name.starts_with(prefix);
+    }
+    if (any) data.out_of_sample.push_back(std::move(row));
+  }
+}
+
 void load_fit(const db::FitRecord& record, const ReportData& data, std::vector<LawFit>& fits) {
   double i_min = 0.02;
   double i_max = 2.2;
@@ -544,6 +562,7 @@ ReportData load_report_data(const db::Catalog& catalog, const ReportFilter& filt
     if (e.status != db::Status::kDone) continue;
     if (e.key.stage == "sample") load_sample(catalog, runs, e, data);
     if (e.key.stage == "predict") load_predictions(catalog, runs, e, data);
+    if (e.key.stage == "fit") load_out_of_sample(catalog, e, data);
   }
   // The latest fit gives every law; older fits add the laws it lacks (e.g. a JFP fit beside an
   // MK one), so that Fig. 4 can compare friction laws.

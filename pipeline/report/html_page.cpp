@@ -303,6 +303,37 @@ std::string run_table(const ReportData& data) {
   return out.str();
 }
 
+/// Each fit's leave-one-out judgement by both methods, and which predicts the left-out runs
+/// better (the lower chi^2 per sample; docs/rheology.md, "Out of sample").
+std::string out_of_sample_table(const ReportData& data) {
+  if (data.out_of_sample.empty()) return "";
+  std::ostringstream out;
+  out << "<table><caption>Out of sample: each angle left out, predicted by the laws fitted to "
+         "the others</caption>\n<tr><th class=\"text\">fit</th><th class=\"text\">method</th>"
+         "<th>χ² per profile sample</th><th>RMS bulk pull</th><th>runs predicted</th></tr>\n";
+  for (const auto& r : data.out_of_sample) {
+    out << "<tr><td class=\"text\">" << html_escape(r.fit) << "</td><td class=\"text\">"
+        << html_escape(r.method) << "</td><td>" << number(r.chi2_per_sample) << "</td><td>"
+        << number(r.rms_bulk_pull) << "</td><td>" << number(r.predicted_runs) << "</td></tr>\n";
+  }
+  out << "</table>\n";
+  for (const auto& a : data.out_of_sample) {
+    for (const auto& b : data.out_of_sample) {
+      if (a.fit != b.fit || a.method != "points" || b.method != "profiles") continue;
+      const bool a_better =
+          std::isfinite(a.chi2_per_sample) &&
+          (!std::isfinite(b.chi2_per_sample) || a.chi2_per_sample < b.chi2_per_sample);
+      const bool neither = !std::isfinite(a.chi2_per_sample) && !std::isfinite(b.chi2_per_sample);
+      out << "<p class=\"caption\">" << html_escape(a.fit) << ": "
+          << (neither ? std::string("neither method predicted a left-out run.")
+                      : std::string(a_better ? "points" : "profiles") +
+                            " predicts the left-out runs better.")
+          << "</p>\n";
+    }
+  }
+  return out.str();
+}
+
 std::string pareto_table(const ReportData& data) {
   std::vector<std::string> quantities;
   for (const auto& p : data.accuracy) {
@@ -436,10 +467,9 @@ std::string html_page(const ReportData& data, const std::vector<FigureSection>& 
       << "<section id=\"tables\">\n<h2>Fitted parameters beside the paper's (Tables I–IV)</h2>\n"
       << "<p class=\"caption\">Standard errors from the fit's covariance; the paper gives "
          "none.</p>\n"
-      << fit_tables(data) << "</section>\n<section id=\"pareto\">\n"
+      << fit_tables(data) << out_of_sample_table(data) << "</section>\n<section id=\"pareto\">\n"
       << pareto_table(data) << "</section>\n"
-      << empty
-      << "<footer>Drawn by chuteflow with gnuplot.</footer>\n</body>\n</html>\n";
+      << empty << "<footer>Drawn by chuteflow with gnuplot.</footer>\n</body>\n</html>\n";
   return out.str();
 }
 

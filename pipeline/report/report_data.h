@@ -168,8 +168,19 @@ struct AccuracyPoint {
   double z = kMissing;  // |x - x_ref| / sqrt(s^2 + s_ref^2): within its statistical error if <= 2
 };
 
+/// A fit judged out of sample (fit/out_of_sample.h): each run left out in turn, predicted by
+/// the laws that `method` fits to the others.
+struct OutOfSampleRow {
+  std::string fit;     // the fit's name/model
+  std::string method;  // "points" or "profiles"
+  double chi2_per_sample = kMissing;
+  double rms_bulk_pull = kMissing;
+  double predicted_runs = kMissing;
+};
+
 struct ReportData {
   std::string title = "chuteflow report";
+  std::vector<OutOfSampleRow> out_of_sample;
   std::vector<RunRecord> runs;
   std::vector<FlowSeries> series;
   std::vector<ContactFigures> contacts;  // one per flow that stored them

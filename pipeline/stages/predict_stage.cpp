@@ -14,6 +14,8 @@
 #include <CLI/CLI.hpp>
 
 #include <limits>
+#include <optional>
+#include <set>
 #include <string>
 
 namespace chuteflow::pipeline {
@@ -32,12 +34,52 @@ db::Prediction unanswered_row(double theta_deg) {
 }  // namespace
 
 void predict_options(CLI::App& app, StageFlags& flags) {
-  app.add_option("--laws", flags.laws, "patro2024, or the execution id of a fit");
+  app.add_option("--laws", flags.laws,
+                 "patro2024, a fit's NAME/MODEL as a workflow names it (all/mk), or the "
+                 "execution id of a fit");
   app.add_option("--theta", flags.theta_deg, "inclination in degrees")
       ->check(CLI::Range(1.0e-6, 89.999));
   app.add_option("--settled-height", flags.settled_height, "settled layer height H_min in d")
       ->check(CLI::PositiveNumber);
 }
+
+namespace {
+
+/// The latest done fit named "<name>/<model>" (its config's name and model); throws InputError
+/// listing the named fits there are.
+FoundExecution named_fit(const CatalogStack& catalogs, const std::string& reference) {
+  const std::size_t slash = reference.find('/');
+  const std::string name = reference.substr(0, slash);
+  const std::string model = reference.substr(slash + 1);
+  db::ExecutionFilter filter;
+  filter.stage = "fit";
+  filter.statuses = {db::Status::kDone};
+  std::optional<FoundExecution> latest;
+  std::set<std::string> known;
+  for (const db::Catalog* catalog : catalogs.all()) {
+    for (const db::Execution& execution : catalog->executions(filter)) {
+      const nlohmann::json& config = execution.key.config;
+      const std::string fit_name = config.value("name", "");
+      const std::string fit_model = config.value("model", "");
+      if (fit_name.empty()) continue;
+      known.insert(fit_name + "/" + fit_model);
+      if (fit_name == name && fit_model == model &&
+          (!latest || execution.started_at > latest->execution.started_at)) {
+        latest = FoundExecution{catalog, execution};
+      }
+    }
+  }
+  if (!latest) {
+    std::string names;
+    for (const std::string& k : known) names += (names.empty() ? "" : ", ") + k;
+    throw InputError("--laws " + reference + ": no done fit of that name in the catalog (" +
+                     (names.empty() ? std::string("it has no named fit") : "named fits: " + names) +
+                     ")");
+  }
+  return *latest;
+}
+
+}  // namespace
 
 void predict_request(const StageDeclaration& self, const StageFlags& flags,
                      const CatalogStack& catalogs, StageRequest& request) {
@@ -46,7 +88,10 @@ void predict_request(const StageDeclaration& self, const StageFlags& flags,
   request.config["theta_deg"] = *flags.theta_deg;
   request.config["options"] = nlohmann::json::object();
   if (flags.settled_height) request.config["options"]["settled_height"] = *flags.settled_height;
-  if (flags.laws != "patro2024") {
+  if (flags.laws.find('/') != std::string::npos) {
+    // "<fit name>/<model>", as a workflow's predictions name them: the same config and key.
+    request.upstream() = {request_of(catalogs, named_fit(catalogs, flags.laws))};
+  } else if (flags.laws != "patro2024") {
     const FoundExecution fitted = require_input(self, catalogs, flags.laws, "--laws");
     request.upstream() = {request_of(catalogs, fitted)};
     request.config["laws"] = "fit execution " + std::to_string(fitted.execution.id.value);

@@ -128,6 +128,7 @@ FitStageConfig FitStageConfig::from_json(const nlohmann::json& config) {
   return as_stage_input([&] {
     JsonFields fields(config, "fit");
     FitStageConfig parsed;
+    parsed.name = fields.string("name", "");
     parsed.where = fields.string("where", "");
     try {
       db::check_where("bulk", parsed.where);
@@ -138,6 +139,8 @@ FitStageConfig FitStageConfig::from_json(const nlohmann::json& config) {
     if (parsed.model != "mk" && parsed.model != "jfp") {
       throw_field_error("fit.model", parsed.model, "must be \"mk\" or \"jfp\"");
     }
+    parsed.method = fields.string("method", parsed.method);
+    if (parsed.method != "auto") fit::method_from_name(parsed.method, "fit.method");
     parsed.options = fields.object("options").get<fit::FitOptions>();
     parsed.options.laws.friction = parsed.model;
     fields.reject_unknown();
@@ -146,7 +149,8 @@ FitStageConfig FitStageConfig::from_json(const nlohmann::json& config) {
 }
 
 nlohmann::json FitStageConfig::canonical_json() const {
-  return {{"where", where}, {"model", model}, {"options", options}};
+  return {
+      {"name", name}, {"where", where}, {"model", model}, {"method", method}, {"options", options}};
 }
 
 PredictStageConfig PredictStageConfig::from_json(const nlohmann::json& config) {

@@ -81,8 +81,10 @@ struct FlowStageConfig {
 ///   {"where": "theta_deg <= 38", "model"*: "mk" | "jfp", "options": {...}}   (fit/fit.h)
 /// options.laws.friction is the model.
 struct FitStageConfig {
+  std::string name;  // as a workflow names the fit: predictions take "<name>/<model>"
   std::string where;
   std::string model;
+  std::string method = "auto";  // "points", "profiles", or "auto" (fit_stage.cpp)
   fit::FitOptions options;
 
   static FitStageConfig from_json(const nlohmann::json& config);

@@ -180,6 +180,15 @@ TEST(CatalogIntegrity, AVersionOneCatalogIsBackedUpAndMigrated) {
   EXPECT_EQ(catalog.checkpoints(id).size(), 1u);
 }
 
+/// Execution 1 of `stage`, done, as schema versions 2 to 4 store it.
+void insert_done_execution(sqlite::Connection& connection, const std::string& stage) {
+  connection.exec(
+      "INSERT INTO execution (id, stage, key_hash, config_json, input_hashes_json, "
+      "engine_version, status, started_at, ended_at, heartbeat_at, threads, host, pid) VALUES "
+      "(1, '" +
+      stage + "', 'k1', '{}', '[]', '0.1.0', 'done', 1000.0, 1010.0, 1010.0, 1, 'h', 42)");
+}
+
 TEST(CatalogIntegrity, AVersionTwoCatalogIsMigratedToBulkRowsWithAVerdict) {
   ScratchDirectory scratch("migrate3");
   const fs::path file = scratch.path() / "chuteflow.db";
@@ -188,10 +197,8 @@ TEST(CatalogIntegrity, AVersionTwoCatalogIsMigratedToBulkRowsWithAVerdict) {
     sqlite::Connection connection(file, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, {});
     connection.exec("PRAGMA journal_mode = WAL");
     schema::migrate(connection, 2);
+    insert_done_execution(connection, "sample");
     connection.exec(
-        "INSERT INTO execution (id, stage, key_hash, config_json, input_hashes_json, "
-        "engine_version, status, started_at, ended_at, heartbeat_at, threads, host, pid) VALUES "
-        "(1, 'sample', 'k1', '{}', '[]', '0.1.0', 'done', 1000.0, 1010.0, 1010.0, 1, 'h', 42);"
         "INSERT INTO bulk_result (execution_id, theta_deg, theta_deg_err, layer_height, "
         "layer_height_err, e_n, e_n_err, inertial_number, inertial_number_err, phi, phi_err, mu, "
         "mu_err, n1_over_p, n1_over_p_err, n2_over_p, n2_over_p_err, box_x, box_z, "
@@ -228,6 +235,34 @@ TEST(CatalogIntegrity, AVersionTwoCatalogIsMigratedToBulkRowsWithAVerdict) {
   EXPECT_EQ(table[1].at("theta_deg"), 38.0);
   EXPECT_TRUE(table[1].at("I").is_null());
   EXPECT_TRUE(table[1].at("mu").is_null());
+}
+
+TEST(CatalogIntegrity, AVersionFourCatalogsFitsAreMigratedAsPointsFits) {
+  ScratchDirectory scratch("migrate5");
+  const fs::path file = scratch.path() / "chuteflow.db";
+  {
+    // Version 4: fit_result had no method; every fit then was a fit of the bulk points.
+    sqlite::Connection connection(file, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, {});
+    connection.exec("PRAGMA journal_mode = WAL");
+    schema::migrate(connection, 4);
+    insert_done_execution(connection, "fit");
+    connection.exec(
+        "INSERT INTO fit_result (id, execution_id, chi2, points, dof, chi2_per_dof, aic, bic, "
+        "options_json, solver_report) VALUES (7, 1, 2.0, 4, 2, 1.0, 0, 0, '{}', '');"
+        "INSERT INTO fit_law (id, fit_id, ordinal, law, model, chi2, points, dof) VALUES "
+        "(3, 7, 0, 'friction', 'mk', 2.0, 4, 2);"
+        "INSERT INTO fit_parameter (law_id, ordinal, fit_index, name, value, std_err, "
+        "identifiable) VALUES (3, 0, 0, 'mu_s', 0.37, 0.01, 1)");
+  }
+  Catalog catalog = Catalog::open(file);
+  EXPECT_EQ(catalog.schema_version(), schema::kVersion);
+  ASSERT_TRUE(fs::exists(schema::backup_path(file, 4)));
+  std::ostringstream rows;
+  run_query(file, "fits", "", QueryFormat::kJson, rows);
+  const nlohmann::json table = nlohmann::json::parse(rows.str());
+  ASSERT_EQ(table.size(), 1u);
+  EXPECT_EQ(table[0].at("method"), "points");
+  EXPECT_EQ(table[0].at("value"), 0.37);
 }
 
 TEST(CatalogIntegrity, ADamagedArtifactIsDetectedByItsHashAndTheCatalogIsUnchanged) {

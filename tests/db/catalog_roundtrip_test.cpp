@@ -35,7 +35,7 @@ class CatalogRoundTrip : public ::testing::Test {
 };
 
 TEST_F(CatalogRoundTrip, NewCatalogHasTheCurrentSchemaAndAStoreBesideIt) {
-  EXPECT_EQ(catalog_.schema_version(), 4);
+  EXPECT_EQ(catalog_.schema_version(), 5);
   EXPECT_EQ(catalog_.store_directory(), std::filesystem::path(file_.string() + ".store"));
   EXPECT_TRUE(catalog_.executions().empty());
 }

@@ -2,6 +2,7 @@
 // recording a done execution with an artifact derived from its key, exactly as a stage commits.
 // Checks: stable keys; a key changes iff config, input or engine version changes; the plan says
 // why a node runs; after a one-parameter change only that node and its dependents run.
+#include "pipeline/errors.h"
 #include "pipeline/plan.h"
 #include "pipeline/resolve.h"
 #include "pipeline/runner.h"
@@ -157,6 +158,28 @@ TEST_F(PlannerTest, RefitWithAnotherModelRunsNoSimulationAndSaysSo) {
   EXPECT_THAT(out.str(),
               HasSubstr("no simulation runs: fit, predict and report read the catalog only"));
   EXPECT_EQ(run_fake(plan), std::vector<std::string>{"fit all/jfp"});
+}
+
+// Another method or where-clause changes the fit section only: the fit and the predictions from
+// its laws rerun, no simulation, no sample, and the predictions from the paper's laws stay.
+TEST_F(PlannerTest, RefitWithAnotherMethodOrWhereRerunsOnlyFitAndPredict) {
+  nlohmann::json document = workflow_json();
+  document["predictions"] = {{{"laws", "all/mk"}, {"theta_deg", {24, 28}}},
+                             {{"laws", "patro2024"}, {"theta_deg", {24}}}};
+  run_fake(build_plan(parse_workflow(document, "w")));
+  const std::vector<std::string> fit_and_predict{"fit all/mk", "predict all/mk theta_deg=24.0",
+                                                 "predict all/mk theta_deg=28.0"};
+  document["fits"][0]["method"] = "points";
+  EXPECT_EQ(run_fake(build_plan(parse_workflow(document, "w"))), fit_and_predict);
+  document["fits"][0]["where"] = "theta_deg <= 28";
+  const Plan plan = build_plan(parse_workflow(document, "w"));
+  std::ostringstream out;
+  print_plan(out, plan, resolve(plan));
+  EXPECT_THAT(out.str(),
+              HasSubstr("no simulation runs: fit, predict and report read the catalog only"));
+  EXPECT_EQ(run_fake(plan), fit_and_predict);
+  document["fits"][0]["method"] = "bins";
+  EXPECT_THROW(parse_workflow(document, "w"), WorkflowError);
 }
 
 TEST_F(PlannerTest, EngineVersionChangeIsNamedAsTheReason) {
