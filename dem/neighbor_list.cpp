@@ -233,14 +233,22 @@ void build_base_pairs(std::span<const Eigen::Vector3d> position, std::span<const
   const std::size_t n = position.size();
   const PeriodicBox box = geometry.box;
   const double cutoff = max_radius + geometry.base_radius + geometry.skin;
-  // A 2D cell grid over the base spheres (all at y = 0).
-  const CellGrid grid = bin_particles(geometry.base_position, box, cutoff);
+  // A 2D cell grid over the base spheres' (x, z), and the heights their centres span (one plane
+  // but for the disordered layout).
+  std::vector<Eigen::Vector3d> flat(geometry.base_position.begin(), geometry.base_position.end());
+  double base_low = 0.0, base_high = 0.0;
+  for (std::size_t b = 0; b < flat.size(); ++b) {
+    base_low = b == 0 ? flat[b].y() : std::min(base_low, flat[b].y());
+    base_high = b == 0 ? flat[b].y() : std::max(base_high, flat[b].y());
+    flat[b].y() = 0.0;
+  }
+  const CellGrid grid = bin_particles(flat, box, cutoff);
   list.base_start.assign(n + 1, 0);
   std::vector<std::pair<std::int32_t, std::uint8_t>> row;
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d& p = position[i];
     const double reach = radius[i] + geometry.base_radius + geometry.skin;
-    if (!geometry.base_position.empty() && std::fabs(p.y()) < reach) {
+    if (!flat.empty() && p.y() < base_high + reach && p.y() > base_low - reach) {
       std::array<int, 3> xs{}, zs{};
       const int count_x = periodic_stencil(grid.cell_x(p.x()), grid.n_x, xs);
       const int count_z = periodic_stencil(grid.cell_z(p.z()), grid.n_z, zs);

@@ -129,7 +129,8 @@ class ObjectReader {
 BaseLayout parse_layout(const std::string& text, std::string_view path) {
   if (text == "square") return BaseLayout::kSquare;
   if (text == "hexagonal") return BaseLayout::kHexagonal;
-  fail(path, "\"" + text + "\"", "must be \"square\" or \"hexagonal\"");
+  if (text == "disordered") return BaseLayout::kDisordered;
+  fail(path, "\"" + text + "\"", "must be \"square\", \"hexagonal\" or \"disordered\"");
 }
 
 contact::DampingModel parse_damping(const std::string& text, std::string_view path) {
@@ -141,7 +142,12 @@ contact::DampingModel parse_damping(const std::string& text, std::string_view pa
 }  // namespace
 
 std::string_view to_string(BaseLayout layout) {
-  return layout == BaseLayout::kSquare ? "square" : "hexagonal";
+  switch (layout) {
+    case BaseLayout::kSquare: return "square";
+    case BaseLayout::kHexagonal: return "hexagonal";
+    case BaseLayout::kDisordered: return "disordered";
+  }
+  return "square";
 }
 
 std::string_view to_string(contact::DampingModel damping) {
@@ -233,7 +239,9 @@ void SceneConfig::validate() const {
     require(box_z >= std::sqrt(3.0) * base.diameter, "scene.box_z", box_z,
             "must hold two hexagonal base rows (>= sqrt(3) base.diameter)");
   }
-  require_whole_base_rows("scene.box_x", box_x, base.diameter);
+  if (base.layout != BaseLayout::kDisordered) {
+    require_whole_base_rows("scene.box_x", box_x, base.diameter);
+  }
   if (base.layout == BaseLayout::kSquare) {
     require_whole_base_rows("scene.box_z", box_z, base.diameter);
   }

@@ -7,7 +7,7 @@
 //
 // Scene JSON (required fields marked *; the defaults are those of the paper's scene):
 //   { "box_x"*: 20, "box_z"*: 20, "particle_count"*: 8000, "polydispersity": 0.05, "seed": 1,
-//     "base": { "diameter": 2, "layout": "square" | "hexagonal" },
+//     "base": { "diameter": 2, "layout": "square" | "hexagonal" | "disordered" },
 //     "contact": { "young_modulus"* | "young_modulus_pa"*, "poisson_ratio": 0.3,
 //                  "restitution"*, "friction"*, "damping": "calibrated" | "liggghts",
 //                  "rolling_friction": 0 },
@@ -39,6 +39,7 @@ namespace chuteflow::dem {
 enum class BaseLayout {
   kSquare,     // touching spheres on a square lattice, box_x / diameter by box_z / diameter
   kHexagonal,  // close-packed rows along x, rows stretched in z to fit box_z (see base.h)
+  kDisordered, // a relaxed random packing, holes filled, centres sunk by up to a radius
 };
 
 struct BaseConfig {

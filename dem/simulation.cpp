@@ -57,6 +57,11 @@ Simulation::Simulation(State state, int threads, const InstabilityLimits& limits
       stability_(state_.scene, state_.dt, limits),
       shifts_(PeriodicBox{state_.scene.box_x, state_.scene.box_z}),
       gravity_(gravity_vector(state_.theta_rad)) {
+  for (std::size_t b = 0; b < state_.base_position.size(); ++b) {
+    const double y = state_.base_position[b].y();
+    base_low_ = b == 0 ? y : std::min(base_low_, y);
+    base_high_ = b == 0 ? y : std::max(base_high_, y);
+  }
   std::vector<Contact> contacts = std::move(state_.contacts);
   state_.contacts.clear();
   const std::size_t n = state_.particles.size();
@@ -138,12 +143,14 @@ void Simulation::bin_by_height() {
     const double bin = std::floor((at_build[i].y() - y_low) / width);
     height_bin_[i] = static_cast<std::int32_t>(std::min(bin, static_cast<double>(height_bins_ - 1)));
     // Every base sphere not listed for i was at least this much farther than contact: the
-    // skin, or i's height above the base spheres' centres less the contact distance.
+    // skin, or i's height above (or depth below) the base spheres' centres less the contact
+    // distance.
+    const double beyond_base =
+        std::max(at_build[i].y() - base_high_, base_low_ - at_build[i].y());
     const double clearance =
         state_.base_position.empty()
             ? kInfinity
-            : std::max(skin, std::fabs(at_build[i].y()) - p.radius[i] - state_.base_radius) -
-                  kReachMargin;
+            : std::max(skin, beyond_base - p.radius[i] - state_.base_radius) - kReachMargin;
     base_clearance_sq_[i] = clearance * clearance;
   }
 }

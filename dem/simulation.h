@@ -173,12 +173,14 @@ class Simulation {
   // height bin and the squared displacement at which an unlisted base sphere may be met; 2 r_max.
   std::vector<std::int32_t> height_bin_;
   std::vector<double> base_clearance_sq_;
+  double base_low_ = 0.0;   // the lowest and highest base sphere centre
+  double base_high_ = 0.0;
   std::size_t height_bins_ = 1;
   double height_bin_width_ = 1.0;
   double max_contact_ = 0.0;
   kernels::ContactSums sums_;
-  RowBalance balance_;
-  std::unique_ptr<PendingRebuild> rebuild_;  // only during a rebuild  // the threads' split of the rows, kept across advance() calls
+  RowBalance balance_;  // the threads' split of the rows, kept across advance() calls
+  std::unique_ptr<PendingRebuild> rebuild_;  // only during a rebuild
   std::vector<Eigen::Vector3d> base_spring_;
   std::vector<Eigen::Vector3d> base_force_;
   std::vector<float> base_impact_speed_;

@@ -88,7 +88,7 @@ struct State {
   std::int64_t step_origin = 0;
   double layer_height = 0.0;  // settled layer height (drivers/settle.h), kept through flow
   Particles particles;
-  std::vector<Eigen::Vector3d> base_position;  // fixed base sphere centres (y = 0)
+  std::vector<Eigen::Vector3d> base_position;  // fixed base sphere centres (y = 0, or below)
   double base_radius = 1.0;
   /// Positions (in working order) at which the current neighbour list was built; restoring the
   /// list from them makes a resumed run take the same rebuild decisions as the original.

@@ -16,6 +16,7 @@ chuteflow_add_test(dem_engine_test
     stability_test.cpp
     list_validity_test.cpp
     adaptive_time_step_test.cpp
+    base_test.cpp
   LIBS chuteflow::dem)
 
 # LIGGGHTS' tangential rule (kLiggghts) term by term and a sliding-to-rolling trajectory.

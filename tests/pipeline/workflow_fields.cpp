@@ -78,7 +78,7 @@ const std::map<std::string, std::string> kMeanings = {
     {"scene.polydispersity", "diameters uniform in 1 ± this [d]"},
     {"scene.seed", "the insertion's random seed"},
     {"scene.base.diameter", "the fixed base spheres' diameter [d]"},
-    {"scene.base.layout", "`square` or `hexagonal`"},
+    {"scene.base.layout", "`square`, `hexagonal` or `disordered` (docs/dem.md)"},
     {"scene.contact.young_modulus",
      "E [m g / d²]; give it, or `young_modulus_pa` in Pa (converted with `scene.reference`)"},
     {"scene.contact.poisson_ratio", "ν, 0 ≤ ν < 0.5"},
