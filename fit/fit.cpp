@@ -282,20 +282,17 @@ nlohmann::json compare_fits(const FitResult& a, const FitResult& b) {
   return {{"parameters", rows}, {"fits", {{a.method, summary(a)}, {b.method, summary(b)}}}};
 }
 
-Rheology rheology_from_fit(const FitResult& fit) {
+namespace {
+
+/// The fit's laws, each parameter's value taken by `value_of(law, parameter)`.
+template <typename ValueOf>
+Rheology rheology_of(const FitResult& fit, ValueOf value_of) {
   Rheology r;
   bool has_friction = false;
   bool has_dilatancy = false;
   for (const auto& law : fit.laws) {
     LawParameters p{law_from_name(law.law), {}};
-    for (const auto& e : law.parameters) {
-      if (!e.identifiable || !e.value) {
-        throw UnidentifiableError("fit parameter " + law.law + "." + e.name + " is " +
-                                  (e.note.empty() ? std::string("unidentifiable") : e.note) +
-                                  ": the fit cannot predict");
-      }
-      p.values.push_back(*e.value);
-    }
+    for (const auto& e : law.parameters) p.values.push_back(value_of(law, e));
     switch (quantity_of(p.law)) {
       case Quantity::kFriction:
         r.friction = std::move(p);
@@ -320,5 +317,29 @@ Rheology rheology_from_fit(const FitResult& fit) {
   r.calibrated = fit.calibrated;
   r.validate();
   return r;
+}
+
+}  // namespace
+
+Rheology rheology_from_fit(const FitResult& fit) {
+  return rheology_of(fit, [](const FittedLaw& law, const ParameterEstimate& e) {
+    if (!e.identifiable || !e.value) {
+      throw UnidentifiableError("fit parameter " + law.law + "." + e.name + " is " +
+                                (e.note.empty() ? std::string("unidentifiable") : e.note) +
+                                ": the fit cannot predict");
+    }
+    return *e.value;
+  });
+}
+
+Rheology best_fit_rheology(const FitResult& fit) {
+  return rheology_of(fit, [&fit](const FittedLaw& law, const ParameterEstimate& e) {
+    if (!fit.solution_usable || !e.estimate) {
+      throw UnidentifiableError("fit parameter " + law.law + "." + e.name +
+                                " has no best-fit value (" + fit.termination +
+                                "): the fit cannot predict");
+    }
+    return *e.estimate;
+  });
 }
 }  // namespace chuteflow::fit

@@ -95,6 +95,9 @@ struct ParameterEstimate {
   std::string name;
   std::optional<double> value;      // null when unidentifiable
   std::optional<double> std_error;  // null when unidentifiable
+  /// The solver's value wherever the solution is usable, identifiable or not: a curve's
+  /// prediction needs the best fit, not each parameter determined (out_of_sample.h).
+  std::optional<double> estimate;
   bool identifiable = false;
   bool at_bound = false;
   std::string note;  // why a parameter is unidentifiable or at a bound
@@ -184,6 +187,11 @@ FitResult fit_runs(std::span<const RunData> runs, FitMethod method, const FitOpt
 /// The laws of a fit, for predict. Throws UnidentifiableError naming the first unidentifiable
 /// parameter, FitInputError when the fit lacks a friction or dilatancy law.
 Rheology rheology_from_fit(const FitResult& fit);
+
+/// The laws at the fit's best-fit point, every parameter at its estimate, identifiable or not:
+/// what a curve fitted to some runs predicts for another (out_of_sample.h). Throws
+/// UnidentifiableError when the fit has no usable solution.
+Rheology best_fit_rheology(const FitResult& fit);
 
 /// Two fits side by side (the point-wise and the profile fit, say): per parameter of `a` the
 /// value and std error in each (null where unidentifiable or absent) and their difference in

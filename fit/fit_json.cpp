@@ -117,6 +117,7 @@ void to_json(nlohmann::json& j, const FitResult& r) {
       parameters.push_back({{"name", p.name},
                             {"value", detail::optional_to_json(p.value)},
                             {"std_error", detail::optional_to_json(p.std_error)},
+                            {"estimate", detail::optional_to_json(p.estimate)},
                             {"identifiable", p.identifiable},
                             {"at_bound", p.at_bound},
                             {"note", p.note}});
@@ -177,6 +178,7 @@ void from_json(const nlohmann::json& j, FitResult& r) {
       jp.at("name").get_to(p.name);
       p.value = detail::optional_from_json<double>(jp, "value");
       p.std_error = detail::optional_from_json<double>(jp, "std_error");
+      p.estimate = detail::optional_from_json<double>(jp, "estimate");
       jp.at("identifiable").get_to(p.identifiable);
       jp.at("at_bound").get_to(p.at_bound);
       jp.at("note").get_to(p.note);

@@ -253,6 +253,7 @@ FitResult assemble(ceres::Problem& problem, std::vector<LawBlock>& blocks,
       ParameterEstimate e;
       e.name = std::string(parameter_names_of(b.law)[i]);
       const double value = b.values[i];
+      if (result.solution_usable) e.estimate = value;
       const double variance =
           covariance(static_cast<Eigen::Index>(flat), static_cast<Eigen::Index>(flat));
       const double std_error = variance >= 0.0 ? std::sqrt(variance) : std::nan("");

@@ -1,5 +1,7 @@
 #include "fit/out_of_sample.h"
 
+#include <algorithm>
+
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -59,14 +61,22 @@ void add_bulk_pulls(const RheologyPoint& measured, const BulkState<double>& stat
 HeldOutRun predict_held_out(std::span<const RunData> runs, std::size_t held_out,
                             FitMethod method, const FitOptions& options) {
   const RunData& run = runs[held_out];
-  HeldOutRun out{run.profile.run_id, run.profile.theta_deg, "predicted", 0.0, 0, {}};
+  HeldOutRun out{run.profile.run_id, run.profile.theta_deg, "predicted", 0.0, 0, {}, 0};
   std::vector<RunData> rest;
   for (std::size_t k = 0; k < runs.size(); ++k) {
     if (k != held_out) rest.push_back(runs[k]);
   }
   std::optional<Rheology> laws;
   try {
-    laws = rheology_from_fit(fit_runs(rest, method, options));
+    // The best fit, unidentifiable parameters included: a few runs may leave single parameters
+    // undetermined while the curve through them is determined, and the curve is what predicts.
+    const FitResult fit = fit_runs(rest, method, options);
+    laws = best_fit_rheology(fit);
+    for (const FittedLaw& law : fit.laws) {
+      out.unidentifiable_parameters += static_cast<std::size_t>(
+          std::count_if(law.parameters.begin(), law.parameters.end(),
+                        [](const ParameterEstimate& e) { return !e.identifiable; }));
+    }
   } catch (const std::exception& error) {
     // An unidentifiable law or a fit that cannot run is this run's outcome, not a failure of
     // the judgement as a whole.
@@ -117,6 +127,10 @@ OutOfSample leave_one_out(std::span<const RunData> runs, FitMethod method,
 }
 
 std::string better_predictor(const OutOfSample& a, const OutOfSample& b) {
+  // A run a method cannot predict at all is a worse miss than any chi^2: count first.
+  if (a.predicted_runs != b.predicted_runs) {
+    return a.predicted_runs > b.predicted_runs ? a.method : b.method;
+  }
   double chi2_a = 0.0;
   double chi2_b = 0.0;
   std::size_t samples_a = 0;
@@ -134,10 +148,6 @@ std::string better_predictor(const OutOfSample& a, const OutOfSample& b) {
     const double per_a = chi2_a / static_cast<double>(samples_a);
     const double per_b = chi2_b / static_cast<double>(samples_b);
     if (per_a != per_b) return per_a < per_b ? a.method : b.method;
-    return "";
-  }
-  if (a.predicted_runs != b.predicted_runs) {
-    return a.predicted_runs > b.predicted_runs ? a.method : b.method;
   }
   return "";
 }
@@ -152,7 +162,8 @@ void to_json(nlohmann::json& j, const OutOfSample& o) {
                     {"outcome", r.outcome},
                     {"profile_chi2", number_or_null(r.profile_chi2)},
                     {"profile_samples", r.profile_samples},
-                    {"bulk_pulls", pulls}});
+                    {"bulk_pulls", pulls},
+                    {"unidentifiable_parameters", r.unidentifiable_parameters}});
   }
   j = {{"method", o.method},
        {"chi2_per_sample", number_or_null(o.chi2_per_sample)},

@@ -30,6 +30,8 @@ struct HeldOutRun {
   /// (predicted - measured) / measured error of the bulk values "I", "phi", "mu",
   /// "n1_over_p", "n2_over_p" (those measured with an error and described by a law).
   std::map<std::string, double> bulk_pulls;
+  /// Parameters of the fit of the other runs that are unidentifiable, taken at their best fit.
+  std::size_t unidentifiable_parameters = 0;
 
   bool predicted() const { return outcome == "predicted"; }
 };
@@ -44,13 +46,15 @@ struct OutOfSample {
   std::size_t predicted_runs = 0;
 };
 
+/// Each run is predicted from the best fit of the others (best_fit_rheology), so that a method
+/// is judged by its curves even where few runs leave single parameters unidentifiable.
 /// Needs at least two runs; throws FitInputError otherwise or on invalid options.
 OutOfSample leave_one_out(std::span<const RunData> runs, FitMethod method,
                           const FitOptions& options);
 
-/// The method whose laws predict better: the lower profile chi^2 per sample over the runs both
-/// predicted; without such a run, the one that predicted more runs; "" for a tie or when
-/// neither predicted a run.
+/// The method whose laws predict better: the one that predicted more of the left-out runs; of
+/// two that predicted as many, the lower profile chi^2 per sample over the runs both predicted;
+/// "" for a tie or when neither predicted a run.
 std::string better_predictor(const OutOfSample& a, const OutOfSample& b);
 
 /// {method, chi2_per_sample, rms_bulk_pull, predicted_runs, runs: [{run_id, theta_deg, outcome,

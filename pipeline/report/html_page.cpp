@@ -304,7 +304,8 @@ std::string run_table(const ReportData& data) {
 }
 
 /// Each fit's leave-one-out judgement by both methods, and which predicts the left-out runs
-/// better (the lower chi^2 per sample; docs/rheology.md, "Out of sample").
+/// better: the one that predicted more of them, then the lower chi^2 per sample (the rule of
+/// fit::better_predictor; docs/rheology.md, "Out of sample").
 std::string out_of_sample_table(const ReportData& data) {
   if (data.out_of_sample.empty()) return "";
   std::ostringstream out;
@@ -320,10 +321,10 @@ std::string out_of_sample_table(const ReportData& data) {
   for (const auto& a : data.out_of_sample) {
     for (const auto& b : data.out_of_sample) {
       if (a.fit != b.fit || a.method != "points" || b.method != "profiles") continue;
-      const bool a_better =
-          std::isfinite(a.chi2_per_sample) &&
-          (!std::isfinite(b.chi2_per_sample) || a.chi2_per_sample < b.chi2_per_sample);
-      const bool neither = !std::isfinite(a.chi2_per_sample) && !std::isfinite(b.chi2_per_sample);
+      const bool a_better = a.predicted_runs != b.predicted_runs
+                                ? a.predicted_runs > b.predicted_runs
+                                : a.chi2_per_sample < b.chi2_per_sample;
+      const bool neither = a.predicted_runs == 0 && b.predicted_runs == 0;
       out << "<p class=\"caption\">" << html_escape(a.fit) << ": "
           << (neither ? std::string("neither method predicted a left-out run.")
                       : std::string(a_better ? "points" : "profiles") +

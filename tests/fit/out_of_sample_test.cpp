@@ -47,8 +47,9 @@ void print(const OutOfSample& o) {
 // (1 +- 0.05 from the ~1000 samples' noise, and up to ~+0.3 from six runs' parameter errors,
 // extrapolated at 24 and 36 deg; seed 41 gives 1.28). The bulk pulls likewise: RMS in
 // [0.5, 2.0] over 35 pulls. The six bulk points alone leave some of the twelve parameters
-// unidentifiable (MK's four from six values of mu), so the points method predicts fewer runs,
-// and the profiles method is the better predictor.
+// unidentifiable (MK's four from six values of mu); their best-fit curves still predict (seed
+// 41: 6 of 7 runs, 36 deg extrapolated to an accelerating flow, chi^2 per sample 6.9), but at
+// least twice worse per sample than the profiles': the profiles method is the better predictor.
 TEST(LeaveOneOut, ProfilesPredictHeldOutRunsOfTheGeneratingLaws) {
   const auto runs = paper_runs(41);
   const OutOfSample profiles = leave_one_out(runs, FitMethod::kProfiles, profile_options());
@@ -67,17 +68,15 @@ TEST(LeaveOneOut, ProfilesPredictHeldOutRunsOfTheGeneratingLaws) {
   EXPECT_LT(profiles.chi2_per_sample, 1.5);
   EXPECT_GT(profiles.rms_bulk_pull, 0.5);
   EXPECT_LT(profiles.rms_bulk_pull, 2.0);
-  EXPECT_LT(points.predicted_runs, profiles.predicted_runs);
-  for (const auto& run : points.runs) {
-    if (!run.predicted()) {
-      EXPECT_NE(run.outcome.find("unidentifiable"), std::string::npos) << run.outcome;
-    }
-  }
+  EXPECT_GE(points.predicted_runs, 4u);
+  EXPECT_GT(points.chi2_per_sample, 2.0 * profiles.chi2_per_sample);
   EXPECT_EQ(better_predictor(points, profiles), "profiles");
   const nlohmann::json j = profiles;
   EXPECT_EQ(j["runs"].size(), runs.size());
   EXPECT_EQ(j["method"], "profiles");
-  EXPECT_TRUE(nlohmann::json(points)["chi2_per_sample"].is_null() || points.predicted_runs > 0);
+  EXPECT_GT(j["runs"][0]["unidentifiable_parameters"].get<int>() +
+                nlohmann::json(points)["runs"][0]["unidentifiable_parameters"].get<int>(),
+            0);  // the six bulk points leave some parameter undetermined
 }
 
 // A friction law that cannot bend down past I ~ 1.7 (JFP on MK data reaching I ~ 1.8 at
