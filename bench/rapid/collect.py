@@ -38,8 +38,9 @@ def flow_of(db, sample_run):
     inputs = json.loads(db.execute("SELECT inputs FROM runs WHERE run_id = ?",
                                    (sample_run,)).fetchone()["inputs"] or "[]")
     for key in inputs:
-        row = db.execute("SELECT * FROM runs WHERE key_hash = ? AND stage = 'flow'",
-                         (key,)).fetchone()
+        # A flow interrupted and resumed has several executions under one key: the finished one.
+        row = db.execute("SELECT * FROM runs WHERE key_hash = ? AND stage = 'flow' "
+                         "ORDER BY status = 'done' DESC, run_id DESC", (key,)).fetchone()
         if row is not None:
             return row
     return None
@@ -156,12 +157,16 @@ def trend(times, values):
     return sum((t - mean_t) * (v - mean_v) for t, v in zip(times, values)) / var if var else None
 
 
-def in_progress(db, path, sampled_flows):
-    """Flows without a sample, from their last checkpoint's time series."""
+def in_progress(db, path, sampled_keys):
+    """Flows without a sample, from their last checkpoint's time series (one per key: the
+    latest execution)."""
     rows = []
-    for flow in db.execute("SELECT run_id, status, config FROM runs WHERE stage = 'flow' "
-                           "ORDER BY run_id").fetchall():
-        if flow["run_id"] in sampled_flows:
+    latest = {}
+    for flow in db.execute("SELECT run_id, key_hash, status, config FROM runs "
+                           "WHERE stage = 'flow' ORDER BY run_id").fetchall():
+        latest[flow["key_hash"]] = flow
+    for key, flow in latest.items():
+        if key in sampled_keys:
             continue
         last = db.execute("SELECT time, store_path FROM checkpoints WHERE run_id = ? "
                           "ORDER BY time DESC LIMIT 1", (flow["run_id"],)).fetchone()
@@ -200,10 +205,12 @@ def collect(path):
         row["steady_kinetic_energy"] = scalar(db, run, "steady_kinetic_energy")
         row.update(spectra(db, run))
         row.update(h_bulk_swing(db, run))
-        row.update(flow_cost(db, flow_of(db, run)))
+        flow = flow_of(db, run)
+        row["flow_key_hash"] = flow["key_hash"] if flow is not None else None
+        row.update(flow_cost(db, flow))
         row.update(scene_of(db, run))
         rows.append(row)
-    sampled = {r.get("flow_run_id") for r in rows}
+    sampled = {r["flow_key_hash"] for r in rows if r.get("flow_key_hash")}
     return rows + in_progress(db, path, sampled)
 
 
