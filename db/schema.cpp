@@ -2,9 +2,11 @@
 
 #include "db/errors.h"
 
+#include <algorithm>
 #include <array>
-#include <fstream>
+#include <cstddef>
 #include <string>
+#include <vector>
 
 namespace chuteflow::db::schema {
 namespace {
@@ -513,6 +515,39 @@ std::filesystem::path backup_path(const std::filesystem::path& file, int version
   return std::filesystem::path(file.string() + ".v" + std::to_string(version) + ".bak");
 }
 
+namespace {
+
+/// The first header.size() bytes of `file` (fewer where it is shorter: `size`), read through
+/// SQLite's VFS. POSIX locks belong to the process: closing any descriptor of the file drops all
+/// of them, so a std::ifstream here, in a process that holds the catalog open, would let another
+/// process's closing connection take itself for the last one and delete the -wal and -shm under
+/// this one ("database disk image is malformed"). SQLite's unix VFS defers such a close.
+void read_header(const std::filesystem::path& file, std::uintmax_t size,
+                 std::array<unsigned char, 100>& header) {
+  sqlite3_vfs* vfs = sqlite3_vfs_find(nullptr);
+  const std::string name = file.string();  // xOpen keeps the pointer until xClose
+  std::vector<std::max_align_t> storage(
+      (static_cast<std::size_t>(vfs->szOsFile) + sizeof(std::max_align_t) - 1) /
+      sizeof(std::max_align_t));
+  auto* handle = reinterpret_cast<sqlite3_file*>(storage.data());
+  int opened_as = 0;
+  const int rc =
+      vfs->xOpen(vfs, name.c_str(), handle, SQLITE_OPEN_MAIN_DB | SQLITE_OPEN_READONLY, &opened_as);
+  if (rc != SQLITE_OK) {
+    if (handle->pMethods) handle->pMethods->xClose(handle);
+    throw NotACatalogError(file,
+                           "cannot open it to read its header: " + std::string(sqlite3_errstr(rc)));
+  }
+  const int amount = static_cast<int>(std::min<std::uintmax_t>(size, header.size()));
+  const int read = handle->pMethods->xRead(handle, header.data(), amount, 0);
+  handle->pMethods->xClose(handle);
+  if (read != SQLITE_OK) {
+    throw NotACatalogError(file, "cannot read its header: " + std::string(sqlite3_errstr(read)));
+  }
+}
+
+}  // namespace
+
 void check_file_header(const std::filesystem::path& file) {
   std::error_code error;
   const auto size = std::filesystem::file_size(file, error);
@@ -523,14 +558,14 @@ void check_file_header(const std::filesystem::path& file) {
                            "catalog");
   }
   std::array<unsigned char, 100> header{};
-  std::ifstream in(file, std::ios::binary);
-  in.read(reinterpret_cast<char*>(header.data()), header.size());
-  if (in.gcount() < static_cast<std::streamsize>(sizeof(kSqliteMagic)) ||
+  read_header(file, size, header);
+  const auto read = static_cast<std::streamsize>(std::min<std::uintmax_t>(size, header.size()));
+  if (read < static_cast<std::streamsize>(sizeof(kSqliteMagic)) ||
       std::string_view(reinterpret_cast<const char*>(header.data()), sizeof(kSqliteMagic)) !=
           std::string_view(kSqliteMagic, sizeof(kSqliteMagic))) {
     throw NotACatalogError(file, "it is not an SQLite database (no SQLite header)");
   }
-  if (in.gcount() < static_cast<std::streamsize>(header.size())) {
+  if (read < static_cast<std::streamsize>(header.size())) {
     throw NotACatalogError(file, "the file is truncated (" + std::to_string(size) +
                                      " bytes, shorter than the 100-byte SQLite header)");
   }
