@@ -63,6 +63,7 @@ target_include_directories(chuteflow_options INTERFACE ${PROJECT_SOURCE_DIR})
 target_link_libraries(chuteflow_options INTERFACE Boost::headers)
 target_compile_definitions(chuteflow_options INTERFACE CHUTEFLOW_VERSION="${PROJECT_VERSION}")
 
+add_subdirectory(core)
 add_subdirectory(dem)
 add_subdirectory(db)
 add_subdirectory(fit)

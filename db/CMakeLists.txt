@@ -17,5 +17,5 @@ add_library(chuteflow_db STATIC
 )
 add_library(chuteflow::db ALIAS chuteflow_db)
 target_link_libraries(chuteflow_db
-  PUBLIC chuteflow::options nlohmann_json::nlohmann_json
+  PUBLIC chuteflow::options chuteflow::core nlohmann_json::nlohmann_json
   PRIVATE SQLite::SQLite3 OpenSSL::Crypto)

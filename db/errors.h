@@ -2,6 +2,8 @@
 // a partial change: a write that fails is rolled back before the exception leaves db/.
 #pragma once
 
+#include "core/errors.h"
+
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -16,7 +18,7 @@ class CatalogError : public std::runtime_error {
 
 /// A configuration value (OpenOptions, a record) is out of its bounds; the message names the
 /// field and the bound.
-class InvalidArgumentError : public CatalogError {
+class InvalidArgumentError : public CatalogError, public core::BadInput {
  public:
   using CatalogError::CatalogError;
 };
@@ -117,7 +119,7 @@ class DamagedCatalogError : public CatalogError {
 
 /// run_query refused its arguments: an unknown view, or a --where that is not one boolean
 /// expression over the view's columns.
-class QueryRefusedError : public CatalogError {
+class QueryRefusedError : public CatalogError, public core::BadInput {
  public:
   using CatalogError::CatalogError;
 };

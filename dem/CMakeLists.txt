@@ -26,7 +26,7 @@ add_library(chuteflow_dem STATIC
 )
 add_library(chuteflow::dem ALIAS chuteflow_dem)
 target_link_libraries(chuteflow_dem
-  PUBLIC chuteflow::options Eigen3::Eigen nlohmann_json::nlohmann_json
+  PUBLIC chuteflow::options chuteflow::core Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE OpenMP::OpenMP_CXX)
 # sqrt without the errno check (its result is correctly rounded either way): no effect on the
 # numbers, fewer branches in the force kernel. No -march: results stay the same on any x86-64.

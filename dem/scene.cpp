@@ -1,10 +1,12 @@
 #include "dem/scene.h"
 
+#include <array>
 #include <cmath>
 #include <numbers>
-#include <set>
 #include <sstream>
+#include <utility>
 
+#include "core/config_reader.h"
 #include "dem/base.h"
 #include "dem/errors.h"
 
@@ -47,111 +49,25 @@ void require_whole_base_rows(std::string_view path, double period, double diamet
            format_value(period / below));
 }
 
-/// Reads the fields of one JSON object, remembering which keys were used, so that unknown keys
-/// can be rejected with their full path.
-class ObjectReader {
- public:
-  ObjectReader(const json& object, std::string path) : object_(object), path_(std::move(path)) {
-    if (!object_.is_object()) throw ConfigError(path_ + ": must be a JSON object");
-  }
+constexpr std::array<std::pair<std::string_view, BaseLayout>, 3> kLayouts = {{
+    {"square", BaseLayout::kSquare},
+    {"hexagonal", BaseLayout::kHexagonal},
+    {"disordered", BaseLayout::kDisordered},
+}};
 
-  std::string path(std::string_view key) const { return path_ + "." + std::string(key); }
-  bool has(std::string_view key) const { return object_.contains(key); }
-
-  const json* find(std::string_view key) {
-    used_.insert(std::string(key));
-    const auto it = object_.find(key);
-    return it == object_.end() ? nullptr : &*it;
-  }
-
-  double number(std::string_view key, std::optional<double> fallback) {
-    const json* value = find(key);
-    if (value == nullptr) {
-      if (!fallback) throw ConfigError(path(key) + ": required field is missing");
-      return *fallback;
-    }
-    if (!value->is_number()) throw ConfigError(path(key) + ": must be a number");
-    return value->get<double>();
-  }
-
-  std::int64_t integer(std::string_view key, std::optional<std::int64_t> fallback) {
-    const json* value = find(key);
-    if (value == nullptr) {
-      if (!fallback) throw ConfigError(path(key) + ": required field is missing");
-      return *fallback;
-    }
-    if (!value->is_number_integer()) throw ConfigError(path(key) + ": must be an integer");
-    return value->get<std::int64_t>();
-  }
-
-  std::uint64_t unsigned_integer(std::string_view key, std::uint64_t fallback) {
-    const json* value = find(key);
-    if (value == nullptr) return fallback;
-    if (!value->is_number_unsigned()) {
-      throw ConfigError(path(key) + ": must be a non-negative integer");
-    }
-    return value->get<std::uint64_t>();
-  }
-
-  bool boolean(std::string_view key, bool fallback) {
-    const json* value = find(key);
-    if (value == nullptr) return fallback;
-    if (!value->is_boolean()) throw ConfigError(path(key) + ": must be true or false");
-    return value->get<bool>();
-  }
-
-  std::string text(std::string_view key, std::string_view fallback) {
-    const json* value = find(key);
-    if (value == nullptr) return std::string(fallback);
-    if (!value->is_string()) throw ConfigError(path(key) + ": must be a string");
-    return value->get<std::string>();
-  }
-
-  /// The sub-object, or an empty object when absent.
-  const json& object(std::string_view key) {
-    static const json kEmpty = json::object();
-    const json* value = find(key);
-    return value == nullptr ? kEmpty : *value;
-  }
-
-  void reject_unknown() const {
-    for (const auto& [key, value] : object_.items()) {
-      if (!used_.contains(key)) throw ConfigError(path(key) + ": unknown field");
-    }
-  }
-
- private:
-  const json& object_;
-  std::string path_;
-  std::set<std::string, std::less<>> used_;
-};
-
-BaseLayout parse_layout(const std::string& text, std::string_view path) {
-  if (text == "square") return BaseLayout::kSquare;
-  if (text == "hexagonal") return BaseLayout::kHexagonal;
-  if (text == "disordered") return BaseLayout::kDisordered;
-  fail(path, "\"" + text + "\"", "must be \"square\", \"hexagonal\" or \"disordered\"");
-}
-
-contact::DampingModel parse_damping(const std::string& text, std::string_view path) {
-  if (text == "calibrated") return contact::DampingModel::kCalibrated;
-  if (text == "liggghts") return contact::DampingModel::kLiggghts;
-  fail(path, "\"" + text + "\"", "must be \"calibrated\" or \"liggghts\"");
-}
+constexpr std::array<std::pair<std::string_view, contact::DampingModel>, 2> kDampingModels = {{
+    {"calibrated", contact::DampingModel::kCalibrated},
+    {"liggghts", contact::DampingModel::kLiggghts},
+}};
 
 }  // namespace
 
 std::string_view to_string(BaseLayout layout) {
-  switch (layout) {
-    case BaseLayout::kSquare: return "square";
-    case BaseLayout::kHexagonal: return "hexagonal";
-    case BaseLayout::kDisordered: return "disordered";
-  }
-  return "square";
+  return core::choice_name<BaseLayout>(layout, kLayouts);
 }
 
 std::string_view to_string(contact::DampingModel damping) {
-  return damping == contact::DampingModel::kCalibrated ? "calibrated" : "liggghts";
+  return core::choice_name<contact::DampingModel>(damping, kDampingModels);
 }
 
 contact::HertzMindlin::Params ContactConfig::law_params() const {
@@ -262,7 +178,7 @@ void SceneConfig::validate() const {
 
 SceneConfig SceneConfig::from_json(const json& json_config) {
   SceneConfig config;
-  ObjectReader root(json_config, "scene");
+  core::ConfigReader root(json_config, "scene");
   config.box_x = root.number("box_x", std::nullopt);
   config.box_z = root.number("box_z", std::nullopt);
   config.particle_count = root.integer("particle_count", std::nullopt);
@@ -270,13 +186,13 @@ SceneConfig SceneConfig::from_json(const json& json_config) {
   config.seed = root.unsigned_integer("seed", config.seed);
 
   {
-    ObjectReader base(root.object("base"), root.path("base"));
+    core::ConfigReader base(root.object("base"), root.field_path("base"));
     config.base.diameter = base.number("diameter", config.base.diameter);
-    config.base.layout = parse_layout(base.text("layout", "square"), base.path("layout"));
+    config.base.layout = base.choice<BaseLayout>("layout", config.base.layout, kLayouts);
     base.reject_unknown();
   }
   {
-    ObjectReader reference(root.object("reference"), root.path("reference"));
+    core::ConfigReader reference(root.object("reference"), root.field_path("reference"));
     config.reference.diameter_m = reference.number("diameter_m", config.reference.diameter_m);
     config.reference.density_kg_m3 =
         reference.number("density_kg_m3", config.reference.density_kg_m3);
@@ -285,13 +201,11 @@ SceneConfig SceneConfig::from_json(const json& json_config) {
     reference.reject_unknown();
   }
   {
-    const json* contact_json = root.find("contact");
-    if (contact_json == nullptr) throw ConfigError("scene.contact: required field is missing");
-    ObjectReader contact(*contact_json, root.path("contact"));
+    core::ConfigReader contact(root.required("contact"), root.field_path("contact"));
     const bool dimensionless = contact.has("young_modulus");
     const bool pascal = contact.has("young_modulus_pa");
     if (dimensionless == pascal) {
-      throw ConfigError(contact.path("young_modulus") +
+      throw ConfigError(contact.field_path("young_modulus") +
                         ": give exactly one of young_modulus (dimensionless) and "
                         "young_modulus_pa");
     }
@@ -299,30 +213,30 @@ SceneConfig SceneConfig::from_json(const json& json_config) {
       config.contact.young_modulus = contact.number("young_modulus", std::nullopt);
     } else {
       const double pa = contact.number("young_modulus_pa", std::nullopt);
-      require(pa > 0.0, contact.path("young_modulus_pa"), pa, "must be > 0");
+      require(pa > 0.0, contact.field_path("young_modulus_pa"), pa, "must be > 0");
       config.contact.young_modulus = config.reference.stress_from_Pa(pa);
     }
     config.contact.poisson_ratio = contact.number("poisson_ratio", config.contact.poisson_ratio);
     config.contact.restitution = contact.number("restitution", std::nullopt);
     config.contact.friction = contact.number("friction", std::nullopt);
     config.contact.damping =
-        parse_damping(contact.text("damping", "calibrated"), contact.path("damping"));
+        contact.choice<contact::DampingModel>("damping", config.contact.damping, kDampingModels);
     config.contact.rolling_friction =
         contact.number("rolling_friction", config.contact.rolling_friction);
     contact.reject_unknown();
   }
   {
-    ObjectReader time_step(root.object("time_step"), root.path("time_step"));
+    core::ConfigReader time_step(root.object("time_step"), root.field_path("time_step"));
     const int given = (time_step.has("dt") ? 1 : 0) + (time_step.has("dt_fraction") ? 1 : 0) +
                       (time_step.has("adaptive") ? 1 : 0);
     if (given > 1) {
-      throw ConfigError(root.path("time_step") +
+      throw ConfigError(root.field_path("time_step") +
                         ": give one of dt, dt_fraction and adaptive, not several");
     }
     if (time_step.has("dt")) config.time_step.dt = time_step.number("dt", std::nullopt);
     config.time_step.dt_fraction = time_step.number("dt_fraction", config.time_step.dt_fraction);
     if (time_step.has("adaptive")) {
-      ObjectReader adaptive(time_step.object("adaptive"), time_step.path("adaptive"));
+      core::ConfigReader adaptive(time_step.object("adaptive"), time_step.field_path("adaptive"));
       AdaptiveTimeStep rule;
       rule.steps_per_contact = adaptive.number("steps_per_contact", rule.steps_per_contact);
       rule.speed_margin = adaptive.number("speed_margin", rule.speed_margin);
@@ -333,18 +247,18 @@ SceneConfig SceneConfig::from_json(const json& json_config) {
     time_step.reject_unknown();
   }
   {
-    ObjectReader neighbor(root.object("neighbor"), root.path("neighbor"));
+    core::ConfigReader neighbor(root.object("neighbor"), root.field_path("neighbor"));
     config.neighbor.skin = neighbor.number("skin", config.neighbor.skin);
     neighbor.reject_unknown();
   }
   {
-    ObjectReader insertion(root.object("insertion"), root.path("insertion"));
+    core::ConfigReader insertion(root.object("insertion"), root.field_path("insertion"));
     config.insertion.height = insertion.number("height", config.insertion.height);
     config.insertion.spacing = insertion.number("spacing", config.insertion.spacing);
     insertion.reject_unknown();
   }
   {
-    ObjectReader settle(root.object("settle"), root.path("settle"));
+    core::ConfigReader settle(root.object("settle"), root.field_path("settle"));
     config.settle.kinetic_energy_threshold =
         settle.number("kinetic_energy_threshold", config.settle.kinetic_energy_threshold);
     config.settle.max_time = settle.number("max_time", config.settle.max_time);
@@ -415,7 +329,7 @@ constexpr double kFormerDefaultStop = 0.1;
 
 InstabilityLimits InstabilityLimits::from_json(const json& json_config, std::string_view path) {
   InstabilityLimits limits;
-  ObjectReader reader(json_config, std::string(path));
+  core::ConfigReader reader(json_config, std::string(path));
   const double level = reader.number("max_overlap_fraction", kFormerDefaultStop);
   const bool stop = reader.boolean("overlap_stop", level != kFormerDefaultStop);
   if (stop) limits.max_overlap_fraction = level;
@@ -456,14 +370,14 @@ void FlowConfig::validate() const {
 
 FlowConfig FlowConfig::from_json(const json& json_config) {
   FlowConfig config;
-  ObjectReader root(json_config, "flow");
+  core::ConfigReader root(json_config, "flow");
   config.theta_deg = root.number("theta_deg", std::nullopt);
   config.duration = root.number("duration", std::nullopt);
   config.output_interval = root.number("output_interval", config.output_interval);
   config.profile_interval = root.number("profile_interval", config.profile_interval);
   config.profile_start = root.number("profile_start", config.profile_start);
   {
-    ObjectReader snapshot(root.object("snapshot"), root.path("snapshot"));
+    core::ConfigReader snapshot(root.object("snapshot"), root.field_path("snapshot"));
     config.snapshot.start = snapshot.number("start", config.snapshot.start);
     config.snapshot.end = snapshot.number("end", config.snapshot.end);
     config.snapshot.interval = snapshot.number("interval", config.snapshot.interval);
@@ -471,7 +385,7 @@ FlowConfig FlowConfig::from_json(const json& json_config) {
   }
   config.checkpoint_interval = root.number("checkpoint_interval", config.checkpoint_interval);
   config.instability =
-      InstabilityLimits::from_json(root.object("instability"), root.path("instability"));
+      InstabilityLimits::from_json(root.object("instability"), root.field_path("instability"));
   config.threads = static_cast<int>(root.integer("threads", config.threads));
   root.reject_unknown();
   config.validate();

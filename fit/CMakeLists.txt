@@ -16,5 +16,5 @@ add_library(chuteflow_fit STATIC
 )
 add_library(chuteflow::fit ALIAS chuteflow_fit)
 target_link_libraries(chuteflow_fit
-  PUBLIC chuteflow::options Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json
+  PUBLIC chuteflow::options chuteflow::core Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE Boost::headers)

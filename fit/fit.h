@@ -198,7 +198,11 @@ Rheology best_fit_rheology(const FitResult& fit);
 /// combined std errors; chi^2/dof, AIC, BIC of each. Keys are the fits' method names.
 nlohmann::json compare_fits(const FitResult& a, const FitResult& b);
 
+/// Reads fit options through the config reader: unknown keys, wrong types and bad bounds are
+/// refused with the field's path under `path` ("fits[0].options.loss"); then validates.
+FitOptions read_fit_options(const nlohmann::json& json, const std::string& path);
 void to_json(nlohmann::json& j, const FitOptions& o);
+/// read_fit_options at the path "fit.options".
 void from_json(const nlohmann::json& j, FitOptions& o);
 void to_json(nlohmann::json& j, const FitResult& r);
 void from_json(const nlohmann::json& j, FitResult& r);

@@ -1,6 +1,12 @@
 // JSON of fit options and results: what the catalog stores for a fit.
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <map>
+#include <string_view>
+#include <utility>
 
+#include "core/config_reader.h"
 #include "fit/errors.h"
 #include "fit/fit.h"
 #include "fit/json_optional.h"
@@ -17,34 +23,36 @@ double number_or_nan(const nlohmann::json& j, const std::string& key) {
   return j.at(key).is_null() ? std::nan("") : j.at(key).get<double>();
 }
 
-std::string text_of(InertialErrors e) {
-  switch (e) {
-    case InertialErrors::kIgnore:
-      return "ignore";
-    case InertialErrors::kEffectiveVariance:
-      return "effective_variance";
-    case InertialErrors::kLatent:
-      return "latent";
+constexpr std::array<std::pair<std::string_view, InertialErrors>, 3> kInertialErrors = {{
+    {"ignore", InertialErrors::kIgnore},
+    {"effective_variance", InertialErrors::kEffectiveVariance},
+    {"latent", InertialErrors::kLatent},
+}};
+
+constexpr std::array<std::pair<std::string_view, LossKind>, 3> kLosses = {{
+    {"none", LossKind::kNone},
+    {"huber", LossKind::kHuber},
+    {"cauchy", LossKind::kCauchy},
+}};
+
+/// A count of iterations or intervals: an integer in [1, 10^6].
+int count(core::ConfigReader& reader, std::string_view key, int fallback) {
+  const std::int64_t value = reader.integer(key, fallback);
+  if (value < 1 || value > 1'000'000) {
+    core::fail_field(reader.field_path(key), value, "must satisfy 1 <= n <= 1000000");
   }
-  return "effective_variance";
-}
-std::string text_of(LossKind l) {
-  return l == LossKind::kHuber ? "huber" : l == LossKind::kCauchy ? "cauchy" : "none";
+  return static_cast<int>(value);
 }
 
-InertialErrors inertial_errors_from(const std::string& text) {
-  if (text == "ignore") return InertialErrors::kIgnore;
-  if (text == "effective_variance") return InertialErrors::kEffectiveVariance;
-  if (text == "latent") return InertialErrors::kLatent;
-  throw FitInputError("fit.inertial_errors = '" + text +
-                      "': must be one of {ignore, effective_variance, latent}");
-}
-
-LossKind loss_from(const std::string& text) {
-  if (text == "none") return LossKind::kNone;
-  if (text == "huber") return LossKind::kHuber;
-  if (text == "cauchy") return LossKind::kCauchy;
-  throw FitInputError("fit.loss = '" + text + "': must be one of {none, huber, cauchy}");
+/// An object of label -> number.
+std::map<std::string, double> numbers_by_label(const nlohmann::json& object,
+                                               const std::string& path) {
+  core::ConfigReader reader(object, path);
+  std::map<std::string, double> numbers;
+  for (const auto& [label, value] : object.items()) {
+    numbers[label] = reader.number(label, std::nullopt);
+  }
+  return numbers;
 }
 
 }  // namespace
@@ -57,8 +65,8 @@ void to_json(nlohmann::json& j, const FitOptions& o) {
          {"dilatancy", o.laws.dilatancy},
          {"first_normal", o.laws.first_normal},
          {"second_normal", o.laws.second_normal}}},
-       {"inertial_errors", text_of(o.inertial_errors)},
-       {"loss", text_of(o.loss)},
+       {"inertial_errors", core::choice_name<InertialErrors>(o.inertial_errors, kInertialErrors)},
+       {"loss", core::choice_name<LossKind>(o.loss, kLosses)},
        {"loss_scale", o.loss_scale},
        {"bounds", bounds},
        {"initial", o.initial},
@@ -73,41 +81,46 @@ void to_json(nlohmann::json& j, const FitOptions& o) {
          {"scan_intervals", o.predict.scan_intervals}}}};
 }
 
-void from_json(const nlohmann::json& j, FitOptions& o) {
-  o = FitOptions{};
-  if (j.contains("laws")) {
-    const auto& l = j.at("laws");
-    o.laws.friction = l.value("friction", o.laws.friction);
-    o.laws.dilatancy = l.value("dilatancy", o.laws.dilatancy);
-    o.laws.first_normal = l.value("first_normal", o.laws.first_normal);
-    o.laws.second_normal = l.value("second_normal", o.laws.second_normal);
-  }
-  if (j.contains("inertial_errors")) {
-    o.inertial_errors = inertial_errors_from(j.at("inertial_errors").get<std::string>());
-  }
-  if (j.contains("loss")) o.loss = loss_from(j.at("loss").get<std::string>());
-  o.loss_scale = j.value("loss_scale", o.loss_scale);
-  if (j.contains("bounds")) {
-    for (const auto& [label, b] : j.at("bounds").items()) {
-      o.bounds[label] = Bounds{b.at(0).get<double>(), b.at(1).get<double>()};
+FitOptions read_fit_options(const nlohmann::json& json, const std::string& path) {
+  FitOptions o;
+  core::ConfigReader options(json, path);
+  core::ConfigReader laws(options.object("laws"), options.field_path("laws"));
+  o.laws.friction = laws.string("friction", o.laws.friction);
+  o.laws.dilatancy = laws.string("dilatancy", o.laws.dilatancy);
+  o.laws.first_normal = laws.string("first_normal", o.laws.first_normal);
+  o.laws.second_normal = laws.string("second_normal", o.laws.second_normal);
+  laws.reject_unknown();
+  o.inertial_errors =
+      options.choice<InertialErrors>("inertial_errors", o.inertial_errors, kInertialErrors);
+  o.loss = options.choice<LossKind>("loss", o.loss, kLosses);
+  o.loss_scale = options.number("loss_scale", o.loss_scale);
+  const std::string bounds_path = options.field_path("bounds");
+  for (const auto& [label, b] : options.object("bounds").items()) {
+    const std::string bound_path = bounds_path + "." + label;
+    if (!b.is_array() || b.size() != 2 || !b[0].is_number() || !b[1].is_number()) {
+      core::fail_field(bound_path, b, "must be [lower, upper]");
     }
+    o.bounds[label] = Bounds{b[0].get<double>(), b[1].get<double>()};
   }
-  if (j.contains("initial")) o.initial = j.at("initial").get<std::map<std::string, double>>();
-  o.unidentifiable_ratio = j.value("unidentifiable_ratio", o.unidentifiable_ratio);
-  o.parameter_scale = j.value("parameter_scale", o.parameter_scale);
+  o.initial = numbers_by_label(options.object("initial"), options.field_path("initial"));
+  o.unidentifiable_ratio = options.number("unidentifiable_ratio", o.unidentifiable_ratio);
+  o.parameter_scale = options.number("parameter_scale", o.parameter_scale);
   o.min_reciprocal_condition_number =
-      j.value("min_reciprocal_condition_number", o.min_reciprocal_condition_number);
-  o.max_iterations = j.value("max_iterations", o.max_iterations);
-  o.misspecified_below_p = j.value("misspecified_below_p", o.misspecified_below_p);
-  if (j.contains("predict")) {
-    const auto& p = j.at("predict");
-    o.predict.normal_stress_differences =
-        p.value("normal_stress_differences", o.predict.normal_stress_differences);
-    o.predict.inertial_max = p.value("inertial_max", o.predict.inertial_max);
-    o.predict.scan_intervals = p.value("scan_intervals", o.predict.scan_intervals);
-  }
+      options.number("min_reciprocal_condition_number", o.min_reciprocal_condition_number);
+  o.max_iterations = count(options, "max_iterations", o.max_iterations);
+  o.misspecified_below_p = options.number("misspecified_below_p", o.misspecified_below_p);
+  core::ConfigReader predict(options.object("predict"), options.field_path("predict"));
+  o.predict.normal_stress_differences =
+      predict.boolean("normal_stress_differences", o.predict.normal_stress_differences);
+  o.predict.inertial_max = predict.number("inertial_max", o.predict.inertial_max);
+  o.predict.scan_intervals = count(predict, "scan_intervals", o.predict.scan_intervals);
+  predict.reject_unknown();
+  options.reject_unknown();
   o.validate();
+  return o;
 }
+
+void from_json(const nlohmann::json& j, FitOptions& o) { o = read_fit_options(j, "fit.options"); }
 
 void to_json(nlohmann::json& j, const FitResult& r) {
   nlohmann::json laws = nlohmann::json::array();

@@ -11,7 +11,7 @@ add_library(chuteflow_fuzz_decoders STATIC
   ${dem}/contact/restitution.cpp
   ${PROJECT_SOURCE_DIR}/pipeline/sample/profile_codec.cpp
   ${PROJECT_SOURCE_DIR}/pipeline/stages/flow_checkpoint.cpp
-  ${PROJECT_SOURCE_DIR}/pipeline/json_fields.cpp)
+  ${PROJECT_SOURCE_DIR}/core/config_reader.cpp)
 find_package(ZLIB REQUIRED)
 target_link_libraries(chuteflow_fuzz_decoders
   PUBLIC chuteflow::options Eigen3::Eigen nlohmann_json::nlohmann_json ZLIB::ZLIB)

@@ -6,7 +6,6 @@ add_library(chuteflow_pipeline STATIC
   executor.cpp
   exit_codes.cpp
   interrupt.cpp
-  json_fields.cpp
   local_executor.cpp
   plan.cpp
   progress.cpp

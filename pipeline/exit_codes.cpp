@@ -1,11 +1,8 @@
 #include "pipeline/exit_codes.h"
 
 #include "pipeline/errors.h"
-#include "pipeline/report/errors.h"
 
-#include "db/errors.h"
-#include "dem/errors.h"
-#include "fit/errors.h"
+#include "core/errors.h"
 
 #include <array>
 #include <exception>
@@ -27,14 +24,10 @@ bool is(const std::exception& error) {
 bool any(const std::exception&) { return true; }
 
 // First match wins: a blocked stage, then the bad input of every library, then everything else.
-constexpr std::array<ExitRule, 8> kExitRules = {{
+// Every library's bad input carries core::BadInput (core/errors.h).
+constexpr std::array<ExitRule, 3> kExitRules = {{
     {kExitBlocked, "", is<BlockedError>},
-    {kExitBadInput, "", is<InputError>},
-    {kExitBadInput, "", is<dem::ConfigError>},
-    {kExitBadInput, "", is<fit::FitInputError>},
-    {kExitBadInput, "", is<db::InvalidArgumentError>},
-    {kExitBadInput, "", is<db::QueryRefusedError>},
-    {kExitBadInput, "", is<report::ReportConfigError>},
+    {kExitBadInput, "", core::is_bad_input},
     {kExitFailure, "failed: ", any},
 }};
 

@@ -3,7 +3,7 @@
 #include "pipeline/cost_model.h"
 #include "pipeline/errors.h"
 #include "pipeline/interrupt.h"
-#include "pipeline/json_fields.h"
+#include "core/config_reader.h"
 #include "pipeline/local_executor.h"
 #include "pipeline/runner.h"
 #include "pipeline/runner_summary.h"
@@ -79,7 +79,7 @@ void validate_plan(const Plan& plan, const std::string& source) {
     try {
       canonical_stage_config(node.request.stage, node.request.config);
     } catch (const std::exception& error) {
-      throw WorkflowError(source + ": " + node.request.title() + ": " + error.what());
+      throw InputError(source + ": " + node.request.title() + ": " + error.what());
     }
   }
 }
@@ -346,7 +346,7 @@ int command_report(const RunFlags& flags, const std::string& request_file,
       throw InputError("--out " + out_dir +
                        ": give it with a WORKFLOW; a --request names its folder");
     }
-    request = StageRequest::from_json(read_json_file(request_file, "--request"), "request");
+    request = StageRequest::from_json(core::read_document(request_file, "--request"), "request");
   } else {
     if (flags.workflow.empty()) throw InputError("give a WORKFLOW or --request FILE");
     Workflow workflow = load_workflow(flags.workflow);

@@ -2,7 +2,7 @@
 
 #include "pipeline/catalog_stack.h"
 #include "pipeline/errors.h"
-#include "pipeline/json_fields.h"
+#include "core/config_reader.h"
 #include "pipeline/progress.h"
 #include "pipeline/stage_flags.h"
 #include "pipeline/stage_registry.h"
@@ -98,11 +98,23 @@ FoundExecution require_input(const StageDeclaration& consumer, const CatalogStac
 
 namespace {
 
+/// Rethrows the bad input in flight with `source` (the file it came from) in front of its
+/// message, unless the message names it already; anything else is rethrown as it is.
+[[noreturn]] void rethrow_naming_source(const std::string& source) {
+  try {
+    throw;
+  } catch (const core::InputError& error) {
+    const std::string message = error.what();
+    if (message.starts_with(source)) throw;
+    throw core::InputError(source + ": " + message);
+  }
+}
+
 StageRequest build_request(const StageDeclaration& stage, const CommonOptions& common,
                            const StageFlags& flags, const CatalogStack& catalogs) {
   if (!common.request_file.empty()) {
     StageRequest request =
-        StageRequest::from_json(read_json_file(common.request_file, "--request"), "request");
+        StageRequest::from_json(core::read_document(common.request_file, "--request"), "request");
     if (request.stage != stage.kind) {
       throw InputError("--request " + common.request_file + ": is a " +
                        std::string(stage_name(request.stage)) + " request");
@@ -111,7 +123,7 @@ StageRequest build_request(const StageDeclaration& stage, const CommonOptions& c
   }
   StageRequest request;
   request.stage = stage.kind;
-  if (!flags.config_file.empty()) request.config = read_json_file(flags.config_file, "--config");
+  if (!flags.config_file.empty()) request.config = core::read_document(flags.config_file, "--config");
   stage.complete_request(stage, flags, catalogs, request);
   return request;
 }
@@ -162,6 +174,7 @@ int run(const StageDeclaration& stage, const CommonOptions& common, const StageF
       main_catalog.reset();
       remove_catalog_files(common.catalog, store_existed);
     }
+    if (!common.request_file.empty()) rethrow_naming_source("--request " + common.request_file);
     throw;
   }
   if (flags.json) {

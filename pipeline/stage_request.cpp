@@ -1,7 +1,7 @@
 #include "pipeline/stage_request.h"
 
 #include "pipeline/errors.h"
-#include "pipeline/json_fields.h"
+#include "core/config_reader.h"
 #include "pipeline/stage_registry.h"
 
 namespace chuteflow::pipeline {
@@ -36,29 +36,25 @@ const std::vector<StageRequest>& StageRequest::upstream() const {
 }
 
 StageRequest StageRequest::from_json(const nlohmann::json& json, const std::string& where) {
-  try {
-    JsonFields fields(json, where);
-    StageRequest request;
-    const std::string stage = fields.required_string("stage");
-    const auto kind = parse_stage(stage);
-    if (!kind) throw_field_error(fields.field_path("stage"), stage, "must name a stage");
-    request.stage = *kind;
-    request.label = fields.string("label", "");
-    request.config = fields.object("config");
-    const nlohmann::json inputs = fields.object("inputs");
-    for (const auto& [role, list] : inputs.items()) {
-      const std::string path = fields.field_path("inputs") + "." + role;
-      if (!list.is_array()) throw_field_error(path, list, "must be a list of requests");
-      for (std::size_t i = 0; i < list.size(); ++i) {
-        request.inputs[role].push_back(
-            from_json(list[i], path + "[" + std::to_string(i) + "]"));
-      }
+  core::ConfigReader fields(json, where);
+  StageRequest request;
+  const std::string stage = fields.required_string("stage");
+  const auto kind = parse_stage(stage);
+  if (!kind) core::fail_field(fields.field_path("stage"), stage, "must name a stage");
+  request.stage = *kind;
+  request.label = fields.string("label", "");
+  request.config = fields.object("config");
+  const nlohmann::json inputs = fields.object("inputs");
+  for (const auto& [role, list] : inputs.items()) {
+    const std::string path = fields.field_path("inputs") + "." + role;
+    if (!list.is_array()) core::fail_field(path, list, "must be a list of requests");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      request.inputs[role].push_back(
+          from_json(list[i], core::index_path(path, i)));
     }
-    fields.reject_unknown();
-    return request;
-  } catch (const WorkflowError& error) {
-    throw InputError(error.what());
   }
+  fields.reject_unknown();
+  return request;
 }
 
 std::string StageRequest::title() const {

@@ -1,7 +1,7 @@
 #include "pipeline/workflow.h"
 
 #include "pipeline/errors.h"
-#include "pipeline/json_fields.h"
+#include "core/config_reader.h"
 
 #include <algorithm>
 #include <cmath>
@@ -47,7 +47,7 @@ std::string check_override_path(const std::string& dotted, const std::string& wh
                      std::string::npos;
   if (dot == std::string::npos || dot + 1 == dotted.size() || !kRoots.contains(root) ||
       dotted.find("..") != std::string::npos || dotted.back() == '.' || !plain) {
-    throw WorkflowError(where + ": key \"" + shown_text(dotted) +
+    throw InputError(where + ": key \"" + shown_text(dotted) +
                         "\" must be a dotted path of config keys (letters, digits, _) starting "
                         "with scene., flow. or sample.");
   }
@@ -64,16 +64,16 @@ std::string shown_text(const std::string& text) {
 constexpr double kMaxScenes = 10000;
 
 nlohmann::json parse_overrides(const nlohmann::json& object, const std::string& where) {
-  JsonFields fields(object, where);
+  core::ConfigReader fields(object, where);
   for (const auto& [key, value] : object.items()) {
     check_override_path(key, fields.field_path(key));
-    if (value.is_null()) throw_field_error(fields.field_path(key), value, "must not be null");
+    if (value.is_null()) core::fail_field(fields.field_path(key), value, "must not be null");
   }
   return object;
 }
 
 Study parse_study(const nlohmann::json& object, const std::string& where, std::size_t index) {
-  JsonFields fields(object, where);
+  core::ConfigReader fields(object, where);
   Study study;
   study.name = fields.string("name", "study" + std::to_string(index));
   study.set = parse_overrides(fields.object("set"), fields.field_path("set"));
@@ -85,7 +85,7 @@ Study parse_study(const nlohmann::json& object, const std::string& where, std::s
   }
   if (const nlohmann::json* cases = fields.optional("cases")) {
     if (!cases->is_array() || cases->empty()) {
-      throw_field_error(fields.field_path("cases"), *cases, "must be a non-empty list of objects");
+      core::fail_field(fields.field_path("cases"), *cases, "must be a non-empty list of objects");
     }
     for (std::size_t i = 0; i < cases->size(); ++i) {
       study.cases.push_back(
@@ -96,14 +96,14 @@ Study parse_study(const nlohmann::json& object, const std::string& where, std::s
   return study;
 }
 
-std::vector<StageKind> parse_scene_stages(JsonFields& fields) {
+std::vector<StageKind> parse_scene_stages(core::ConfigReader& fields) {
   const std::vector<std::string> names = fields.strings("stages", {"settle", "flow", "sample"});
   const std::vector<StageKind> chain = {StageKind::settle, StageKind::flow, StageKind::sample};
   std::vector<StageKind> stages;
   for (std::size_t i = 0; i < names.size(); ++i) {
     const std::string where = index_path(fields.field_path("stages"), i);
     if (i >= chain.size() || parse_stage(names[i]) != chain[i]) {
-      throw_field_error(where, names[i],
+      core::fail_field(where, names[i],
                         "per-scene stages must be a prefix of [\"settle\", \"flow\", \"sample\"] "
                         "(fit, predict and report have their own sections)");
     }
@@ -114,23 +114,23 @@ std::vector<StageKind> parse_scene_stages(JsonFields& fields) {
 
 FitSpec parse_fit(const nlohmann::json& object, const std::string& where, std::size_t index) {
   static const std::set<std::string> kModels = {"mk", "jfp"};
-  JsonFields fields(object, where);
+  core::ConfigReader fields(object, where);
   FitSpec fit;
   fit.name = fields.string("name", "fit" + std::to_string(index));
   fit.where = fields.string("where", "");
   fit.models = fields.strings("models", {"mk"});
   if (fit.models.empty()) {
-    throw_field_error(fields.field_path("models"), object.at("models"), "must name a model");
+    core::fail_field(fields.field_path("models"), object.at("models"), "must name a model");
   }
   for (std::size_t i = 0; i < fit.models.size(); ++i) {
     if (!kModels.contains(fit.models[i])) {
-      throw_field_error(index_path(fields.field_path("models"), i), fit.models[i],
+      core::fail_field(index_path(fields.field_path("models"), i), fit.models[i],
                         "must be one of \"mk\", \"jfp\"");
     }
   }
   fit.method = fields.string("method", fit.method);
   if (fit.method != "auto" && fit.method != "points" && fit.method != "profiles") {
-    throw_field_error(fields.field_path("method"), fit.method,
+    core::fail_field(fields.field_path("method"), fit.method,
                       "must be one of \"points\", \"profiles\", \"auto\"");
   }
   fit.options = fields.object("options");
@@ -140,7 +140,7 @@ FitSpec parse_fit(const nlohmann::json& object, const std::string& where, std::s
 
 PredictSpec parse_prediction(const nlohmann::json& object, const std::string& where,
                              const std::vector<FitSpec>& fits) {
-  JsonFields fields(object, where);
+  core::ConfigReader fields(object, where);
   PredictSpec prediction;
   prediction.laws = fields.required_string("laws");
   if (prediction.laws != "patro2024") {
@@ -153,7 +153,7 @@ PredictSpec parse_prediction(const nlohmann::json& object, const std::string& wh
       for (const std::string& fitted : fit.models) found = found || fitted == model;
     }
     if (!found) {
-      throw_field_error(fields.field_path("laws"), prediction.laws,
+      core::fail_field(fields.field_path("laws"), prediction.laws,
                         "must be \"patro2024\" or \"<fit name>/<model>\" naming a fit of this "
                         "workflow and one of its models");
     }
@@ -161,7 +161,7 @@ PredictSpec parse_prediction(const nlohmann::json& object, const std::string& wh
   const std::string theta_path = fields.field_path("theta_deg");
   for (const nlohmann::json& value : expand_values(fields.required("theta_deg"), theta_path)) {
     if (!value.is_number() || value.get<double>() <= 0.0 || value.get<double>() >= 90.0) {
-      throw_field_error(theta_path, value, "must satisfy 0 < theta_deg < 90");
+      core::fail_field(theta_path, value, "must satisfy 0 < theta_deg < 90");
     }
     prediction.theta_deg.push_back(value.get<double>());
   }
@@ -171,7 +171,7 @@ PredictSpec parse_prediction(const nlohmann::json& object, const std::string& wh
 }
 
 SlurmSpec parse_slurm(const nlohmann::json& object, const std::string& where) {
-  JsonFields fields(object, where);
+  core::ConfigReader fields(object, where);
   SlurmSpec slurm;
   slurm.partition = fields.string("partition", "");
   slurm.account = fields.string("account", "");
@@ -193,8 +193,8 @@ void apply_overrides(Scene& scene, const nlohmann::json& overrides) {
       if (configs.contains(parent) && !configs.at(parent).is_object()) {
         std::string dotted = parent.to_string().substr(1);
         std::replace(dotted.begin(), dotted.end(), '/', '.');
-        throw WorkflowError("key \"" + path + "\": " + dotted + " holds " +
-                            shown(configs.at(parent)) + ", not an object");
+        throw InputError("key \"" + path + "\": " + dotted + " holds " +
+                            core::show(configs.at(parent)) + ", not an object");
       }
     }
     configs[full] = value;
@@ -229,7 +229,7 @@ void check_name(const std::string& name) {
       name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.-") ==
           std::string::npos;
   if (!plain) {
-    throw_field_error("name", name,
+    core::fail_field("name", name,
                       "must be 1 to 100 letters, digits, '_', '-' or '.', not starting with '.' "
                       "or '-' (it names the workflow's folders)");
   }
@@ -241,7 +241,7 @@ void check_output_folder(const std::string& output) {
   const bool climbs =
       std::any_of(path.begin(), path.end(), [](const auto& part) { return part == ".."; });
   if (output.empty() || climbs || output.find('\0') != std::string::npos) {
-    throw_field_error("report.output", output,
+    core::fail_field("report.output", output,
                       "must be a folder path without \"..\" (the report is written there)");
   }
 }
@@ -250,31 +250,31 @@ void check_output_folder(const std::string& output) {
 
 std::vector<nlohmann::json> expand_values(const nlohmann::json& spec, const std::string& path) {
   if (spec.is_array()) {
-    if (spec.empty()) throw_field_error(path, spec, "must list at least one value");
+    if (spec.empty()) core::fail_field(path, spec, "must list at least one value");
     if (static_cast<double>(spec.size()) > kMaxRangeValues) {
-      throw_field_error(path, spec,
+      core::fail_field(path, spec,
                         "lists " + std::to_string(spec.size()) + " values, more than 10000");
     }
     std::vector<nlohmann::json> values;
     for (std::size_t i = 0; i < spec.size(); ++i) {
-      if (spec[i].is_null()) throw_field_error(index_path(path, i), spec[i], "must not be null");
+      if (spec[i].is_null()) core::fail_field(index_path(path, i), spec[i], "must not be null");
       values.push_back(spec[i]);
     }
     return values;
   }
   if (spec.is_object()) {
-    JsonFields fields(spec, path);
+    core::ConfigReader fields(spec, path);
     const double from = fields.number("from", 0.0, -1e300, 1e300);
     const double to = fields.number("to", 0.0, -1e300, 1e300);
     fields.required("from");
     fields.required("to");
     const double step = fields.number("step", 1.0, -1e300, 1e300);
     fields.reject_unknown();
-    if (!(step > 0.0)) throw_field_error(fields.field_path("step"), spec.at("step"), "must be > 0");
-    if (to < from) throw_field_error(fields.field_path("to"), spec.at("to"), "must be >= from");
+    if (!(step > 0.0)) core::fail_field(fields.field_path("step"), spec.at("step"), "must be > 0");
+    if (to < from) core::fail_field(fields.field_path("to"), spec.at("to"), "must be >= from");
     const double count = std::floor((to - from) / step + 1e-9) + 1.0;
     if (count > kMaxRangeValues) {
-      throw_field_error(fields.field_path("step"), spec.at("step"),
+      core::fail_field(fields.field_path("step"), spec.at("step"),
                         "gives more than 10000 values between from and to");
     }
     const bool integral = from == std::floor(from) && step == std::floor(step);
@@ -289,13 +289,13 @@ std::vector<nlohmann::json> expand_values(const nlohmann::json& spec, const std:
     }
     return values;
   }
-  if (spec.is_null()) throw_field_error(path, spec, "must not be null");
+  if (spec.is_null()) core::fail_field(path, spec, "must not be null");
   return {spec};
 }
 
 Workflow parse_workflow(const nlohmann::json& document, const std::string& source) {
   try {
-    JsonFields fields(document, "");
+    core::ConfigReader fields(document, "");
     Workflow workflow;
     workflow.name = fields.required_string("name");
     check_name(workflow.name);
@@ -305,7 +305,7 @@ Workflow parse_workflow(const nlohmann::json& document, const std::string& sourc
     workflow.sample = fields.object("sample");
     const nlohmann::json& studies = fields.required("studies");
     if (!studies.is_array() || studies.empty()) {
-      throw_field_error("studies", studies, "must be a non-empty list of studies");
+      core::fail_field("studies", studies, "must be a non-empty list of studies");
     }
     double scenes = 0.0;
     for (std::size_t i = 0; i < studies.size(); ++i) {
@@ -318,29 +318,29 @@ Workflow parse_workflow(const nlohmann::json& document, const std::string& sourc
         const std::string count = scenes > 1e15
                                       ? std::string("over 1e15")
                                       : std::to_string(static_cast<long long>(scenes));
-        throw WorkflowError(index_path("studies", i) + ": the studies give " + count +
+        throw InputError(index_path("studies", i) + ": the studies give " + count +
                             " scenes, more than 10000 (each one a settle, a flow and a sample)");
       }
     }
     workflow.stages = parse_scene_stages(fields);
     if (const nlohmann::json* fits = fields.optional("fits")) {
-      if (!fits->is_array()) throw_field_error("fits", *fits, "must be a list of fits");
+      if (!fits->is_array()) core::fail_field("fits", *fits, "must be a list of fits");
       std::set<std::string> names;
       for (std::size_t i = 0; i < fits->size(); ++i) {
         FitSpec fit = parse_fit((*fits)[i], index_path("fits", i), i);
         if (!names.insert(fit.name).second) {
-          throw_field_error(index_path("fits", i) + ".name", fit.name, "must be unique");
+          core::fail_field(index_path("fits", i) + ".name", fit.name, "must be unique");
         }
         workflow.fits.push_back(std::move(fit));
       }
       const bool samples = workflow.stages.size() == 3;
       if (!workflow.fits.empty() && !samples) {
-        throw_field_error("fits", *fits, "needs \"sample\" among the stages");
+        core::fail_field("fits", *fits, "needs \"sample\" among the stages");
       }
     }
     if (const nlohmann::json* predictions = fields.optional("predictions")) {
       if (!predictions->is_array()) {
-        throw_field_error("predictions", *predictions, "must be a list of predictions");
+        core::fail_field("predictions", *predictions, "must be a list of predictions");
       }
       for (std::size_t i = 0; i < predictions->size(); ++i) {
         workflow.predictions.push_back(
@@ -348,7 +348,7 @@ Workflow parse_workflow(const nlohmann::json& document, const std::string& sourc
       }
     }
     const nlohmann::json report_json = fields.object("report");
-    JsonFields report(report_json, "report");
+    core::ConfigReader report(report_json, "report");
     workflow.report.enabled = report.boolean("enabled", true);
     workflow.report.output = report.string("output", "report/" + workflow.name);
     check_output_folder(workflow.report.output);
@@ -357,13 +357,13 @@ Workflow parse_workflow(const nlohmann::json& document, const std::string& sourc
     fields.reject_unknown();
     expand_scenes(workflow);  // every study's keys can be set (a key inside a number cannot)
     return workflow;
-  } catch (const WorkflowError& error) {
-    throw WorkflowError(source + ": " + error.what());
+  } catch (const InputError& error) {
+    throw InputError(source + ": " + error.what());
   }
 }
 
 Workflow load_workflow(const std::filesystem::path& file) {
-  return parse_workflow(read_json_file(file, ""), file.string());
+  return parse_workflow(core::read_document(file, ""), file.string());
 }
 
 std::vector<Scene> expand_scenes(const Workflow& workflow) {

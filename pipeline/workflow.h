@@ -92,9 +92,9 @@ struct Scene {
   nlohmann::json sample;
 };
 
-/// Parses and validates; throws WorkflowError naming the field (`source` prefixes messages).
+/// Parses and validates; throws InputError naming the field (`source` prefixes messages).
 Workflow parse_workflow(const nlohmann::json& document, const std::string& source);
-/// Reads a workflow file; throws WorkflowError naming the file, the line of a JSON syntax
+/// Reads a workflow file; throws InputError naming the file, the line of a JSON syntax
 /// error, or the field.
 Workflow load_workflow(const std::filesystem::path& file);
 

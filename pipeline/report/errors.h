@@ -1,15 +1,17 @@
 // Exceptions thrown by the report library. Only mains turn them into exit codes.
 #pragma once
 
+#include "core/errors.h"
+
 #include <stdexcept>
 #include <string>
 
 namespace chuteflow::pipeline::report {
 
 /// A report option outside its bounds; the message names the field and the bound.
-class ReportConfigError : public std::invalid_argument {
+class ReportConfigError : public core::InputError {
  public:
-  using std::invalid_argument::invalid_argument;
+  using core::InputError::InputError;
 };
 
 /// gnuplot could not be started or failed on a script; the message holds the tail of its log.

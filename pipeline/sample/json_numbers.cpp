@@ -1,9 +1,7 @@
 #include "pipeline/sample/json_numbers.h"
 
-#include "pipeline/errors.h"
 #include "pipeline/sample/errors.h"
 
-#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -54,16 +52,6 @@ void to_json(nlohmann::json& j, const Estimate& estimate) {
 void from_json(const nlohmann::json& j, Estimate& estimate) {
   estimate.value = number_from(j, "value");
   estimate.error = number_from(j, "error");
-}
-
-void reject_unknown_keys(const nlohmann::json& object,
-                         std::initializer_list<std::string_view> known, std::string_view path) {
-  if (!object.is_object()) throw InputError(std::string(path) + ": must be a JSON object");
-  for (const auto& [key, value] : object.items()) {
-    if (std::find(known.begin(), known.end(), key) == known.end()) {
-      throw InputError(std::string(path) + "." + key + ": unknown key");
-    }
-  }
 }
 
 }  // namespace chuteflow::pipeline::sample

@@ -6,7 +6,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include <initializer_list>
 #include <string_view>
 #include <vector>
 
@@ -20,10 +19,5 @@ std::vector<double> numbers_from(const nlohmann::json& object, std::string_view 
 
 void to_json(nlohmann::json& j, const Estimate& estimate);
 void from_json(const nlohmann::json& j, Estimate& estimate);
-
-/// Throws pipeline::InputError naming the first key of `object` not in `known` (path for the
-/// message).
-void reject_unknown_keys(const nlohmann::json& object,
-                         std::initializer_list<std::string_view> known, std::string_view path);
 
 }  // namespace chuteflow::pipeline::sample

@@ -1,12 +1,11 @@
 #include "pipeline/sample/sample_config.h"
 
-#include "pipeline/errors.h"
 #include "pipeline/sample/errors.h"
 #include "pipeline/sample/json_numbers.h"
 
-#include <algorithm>
+#include "core/config_reader.h"
+
 #include <cmath>
-#include <initializer_list>
 #include <string>
 #include <utility>
 
@@ -63,22 +62,10 @@ nlohmann::json write_fields(const Rule& rule, const NumberFields<Rule>& fields) 
   return j;
 }
 
-/// Reads the listed keys that are present; `extra` names further keys the caller reads itself.
+/// Reads the listed keys that are present (null: NaN, "not estimated").
 template <class Rule>
-void read_fields(const nlohmann::json& j, const NumberFields<Rule>& fields, const char* path,
-                 std::initializer_list<const char*> extra, Rule& rule) {
-  if (!j.is_object()) throw InputError(std::string(path) + ": must be a JSON object");
-  for (const auto& [key, value] : j.items()) {
-    const auto known = [&key](const char* name) { return key == name; };
-    const bool listed = std::any_of(fields.begin(), fields.end(),
-                                    [&known](const auto& field) { return known(field.first); });
-    if (!listed && std::none_of(extra.begin(), extra.end(), known)) {
-      throw InputError(std::string(path) + "." + key + ": unknown key");
-    }
-  }
-  for (const auto& [key, member] : fields) {
-    if (j.contains(key)) rule.*member = number_from(j, key);
-  }
+void read_fields(core::ConfigReader& reader, const NumberFields<Rule>& fields, Rule& rule) {
+  for (const auto& [key, member] : fields) rule.*member = reader.number_or_null(key, rule.*member);
 }
 
 }  // namespace
@@ -91,18 +78,17 @@ void to_json(nlohmann::json& j, const SampleConfig& c) {
 }
 
 void from_json(const nlohmann::json& j, SampleConfig& c) {
-  read_fields(j, kTopFields, "sample", {"steady", "bulk", "shear_rate_half_window"}, c);
-  if (j.contains("steady"))
-    read_fields(j.at("steady"), kSteadyFields, "sample.steady", {}, c.steady);
-  if (j.contains("bulk")) read_fields(j.at("bulk"), kBulkFields, "sample.bulk", {}, c.bulk);
-  if (j.contains("shear_rate_half_window")) {
-    const auto& w = j.at("shear_rate_half_window");
-    if (!w.is_number_unsigned()) {
-      throw InputError("sample.shear_rate_half_window = " + w.dump() +
-                       ": must be a positive integer");
-    }
-    c.shear_rate_half_window = w.get<std::size_t>();
-  }
+  core::ConfigReader sample(j, "sample");
+  read_fields(sample, kTopFields, c);
+  core::ConfigReader steady(sample.object("steady"), sample.field_path("steady"));
+  read_fields(steady, kSteadyFields, c.steady);
+  steady.reject_unknown();
+  core::ConfigReader bulk(sample.object("bulk"), sample.field_path("bulk"));
+  read_fields(bulk, kBulkFields, c.bulk);
+  bulk.reject_unknown();
+  c.shear_rate_half_window = static_cast<std::size_t>(
+      sample.unsigned_integer("shear_rate_half_window", c.shear_rate_half_window));
+  sample.reject_unknown();
   c.validate();
 }
 

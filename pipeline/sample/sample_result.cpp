@@ -3,8 +3,11 @@
 #include "pipeline/sample/errors.h"
 #include "pipeline/sample/json_numbers.h"
 
+#include <algorithm>
 #include <array>
+#include <initializer_list>
 #include <string>
+#include <string_view>
 #include <variant>
 
 namespace chuteflow::pipeline::sample {
@@ -16,6 +19,17 @@ const json& member(const json& j, const char* key) {
   const auto it = j.find(key);
   if (it == j.end()) throw DataError(std::string("sample result: missing key ") + key);
   return *it;
+}
+
+/// A stored result with a key this build does not write is damaged or foreign data.
+void reject_unknown_members(const json& j, std::initializer_list<std::string_view> known,
+                            std::string_view what) {
+  if (!j.is_object()) throw DataError(std::string(what) + ": not a JSON object");
+  for (const auto& [key, value] : j.items()) {
+    if (std::find(known.begin(), known.end(), key) == known.end()) {
+      throw DataError(std::string(what) + ": unknown key " + key);
+    }
+  }
 }
 
 // One JSON key of a field group and the member of S it maps. Doubles and vectors of doubles
@@ -201,12 +215,12 @@ void to_json(json& j, const SampleResult& r) {
 }
 
 void from_json(const json& j, SampleResult& r) {
-  reject_unknown_keys(
+  reject_unknown_members(
       j,
       {"version", "theta_rad", "rheology_valid", "steady", "window", "profiles", "profile_errors",
        "bulk", "bulk_averages", "free_surface_height", "engine_surface_height", "slip_velocity",
        "h_bulk", "h_bulk_series", "balance", "spectra", "warnings"},
-      "sample_result");
+      "sample result");
   const int version = member(j, "version").get<int>();
   if (version != kSampleResultVersion) {
     throw DataError("sample result version = " + std::to_string(version) + ": this build reads " +

@@ -1,7 +1,7 @@
 #include "pipeline/stages/stage_configs.h"
 
 #include "pipeline/errors.h"
-#include "pipeline/json_fields.h"
+#include "core/config_reader.h"
 #include "pipeline/sample/sample_config.h"
 #include "pipeline/stage_registry.h"
 #include "pipeline/stages/report_stage.h"
@@ -16,29 +16,16 @@
 #include <set>
 
 namespace chuteflow::pipeline {
-namespace {
-
-/// Runs `read` over a stage config; the workflow's field errors become the stage's input errors.
-template <typename Read>
-auto as_stage_input(Read read) {
-  try {
-    return read();
-  } catch (const WorkflowError& error) {
-    throw InputError(error.what());
-  }
-}
-
-}  // namespace
 
 MeasureSettings MeasureSettings::from_json(const nlohmann::json& config) {
   MeasureSettings settings;
   if (!config.contains("measure")) return settings;
-  as_stage_input([&] {
-    JsonFields fields(config.at("measure"), "flow.measure");
+  {
+    core::ConfigReader fields(config.at("measure"), "flow.measure");
     settings.bin_width = fields.number("bin_width", settings.bin_width, 0.05, 10.0);
     settings.height = fields.number("height", settings.height, 0.0, 1.0e4);
     fields.reject_unknown();
-  });
+  }
   return settings;
 }
 
@@ -49,19 +36,19 @@ nlohmann::json MeasureSettings::to_json() const {
 VtkSettings VtkSettings::from_json(const nlohmann::json& config) {
   VtkSettings settings;
   if (!config.contains("vtk")) return settings;
-  as_stage_input([&] {
-    JsonFields fields(config.at("vtk"), "flow.vtk");
+  {
+    core::ConfigReader fields(config.at("vtk"), "flow.vtk");
     settings.interval = fields.number("interval", settings.interval, 0.0, 1.0e6);
     settings.start = fields.number("start", settings.start, 0.0, 1.0e9);
     settings.end = fields.number("end", settings.end, 0.0, 1.0e9);
     settings.folder = fields.string("folder", settings.folder);
     fields.reject_unknown();
     if (settings.end > 0.0 && settings.end < settings.start) {
-      throw_field_error("flow.vtk.end", settings.end,
+      core::fail_field("flow.vtk.end", settings.end,
                         "must be 0 (to the end) or >= flow.vtk.start");
     }
-    if (settings.folder.empty()) throw_field_error("flow.vtk.folder", "", "must not be empty");
-  });
+    if (settings.folder.empty()) core::fail_field("flow.vtk.folder", "", "must not be empty");
+  }
   return settings;
 }
 
@@ -125,27 +112,25 @@ nlohmann::json FlowStageConfig::canonical_json() const {
 }
 
 FitStageConfig FitStageConfig::from_json(const nlohmann::json& config) {
-  return as_stage_input([&] {
-    JsonFields fields(config, "fit");
-    FitStageConfig parsed;
-    parsed.name = fields.string("name", "");
-    parsed.where = fields.string("where", "");
-    try {
-      db::check_where("bulk", parsed.where);
-    } catch (const db::QueryRefusedError& error) {
-      throw_field_error("fit.where", parsed.where, error.what());
-    }
-    parsed.model = fields.required_string("model");
-    if (parsed.model != "mk" && parsed.model != "jfp") {
-      throw_field_error("fit.model", parsed.model, "must be \"mk\" or \"jfp\"");
-    }
-    parsed.method = fields.string("method", parsed.method);
-    if (parsed.method != "auto") fit::method_from_name(parsed.method, "fit.method");
-    parsed.options = fields.object("options").get<fit::FitOptions>();
-    parsed.options.laws.friction = parsed.model;
-    fields.reject_unknown();
-    return parsed;
-  });
+  core::ConfigReader fields(config, "fit");
+  FitStageConfig parsed;
+  parsed.name = fields.string("name", "");
+  parsed.where = fields.string("where", "");
+  try {
+    db::check_where("bulk", parsed.where);
+  } catch (const db::QueryRefusedError& error) {
+    core::fail_field("fit.where", parsed.where, error.what());
+  }
+  parsed.model = fields.required_string("model");
+  if (parsed.model != "mk" && parsed.model != "jfp") {
+    core::fail_field("fit.model", parsed.model, "must be \"mk\" or \"jfp\"");
+  }
+  parsed.method = fields.string("method", parsed.method);
+  if (parsed.method != "auto") fit::method_from_name(parsed.method, "fit.method");
+  parsed.options = fields.object("options").get<fit::FitOptions>();
+  parsed.options.laws.friction = parsed.model;
+  fields.reject_unknown();
+  return parsed;
 }
 
 nlohmann::json FitStageConfig::canonical_json() const {
@@ -154,20 +139,18 @@ nlohmann::json FitStageConfig::canonical_json() const {
 }
 
 PredictStageConfig PredictStageConfig::from_json(const nlohmann::json& config) {
-  return as_stage_input([&] {
-    JsonFields fields(config, "predict");
-    PredictStageConfig parsed;
-    parsed.laws = fields.required_string("laws");
-    parsed.theta_deg = fields.number("theta_deg", 0.0, 1.0e-6, 89.999);
-    fields.required("theta_deg");
-    parsed.options = fields.object("options");
-    fields.reject_unknown();
-    JsonFields options(parsed.options, "predict.options");
-    parsed.settled_height = options.number("settled_height", parsed.settled_height, 1.0e-6, 1.0e6);
-    parsed.slip_velocity = options.number("slip_velocity", parsed.slip_velocity, -1.0e6, 1.0e6);
-    options.reject_unknown();
-    return parsed;
-  });
+  core::ConfigReader fields(config, "predict");
+  PredictStageConfig parsed;
+  parsed.laws = fields.required_string("laws");
+  parsed.theta_deg = fields.number("theta_deg", 0.0, 1.0e-6, 89.999);
+  fields.required("theta_deg");
+  parsed.options = fields.object("options");
+  fields.reject_unknown();
+  core::ConfigReader options(parsed.options, "predict.options");
+  parsed.settled_height = options.number("settled_height", parsed.settled_height, 1.0e-6, 1.0e6);
+  parsed.slip_velocity = options.number("slip_velocity", parsed.slip_velocity, -1.0e6, 1.0e6);
+  options.reject_unknown();
+  return parsed;
 }
 
 nlohmann::json PredictStageConfig::canonical_json() const {

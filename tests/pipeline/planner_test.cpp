@@ -179,7 +179,7 @@ TEST_F(PlannerTest, RefitWithAnotherMethodOrWhereRerunsOnlyFitAndPredict) {
               HasSubstr("no simulation runs: fit, predict and report read the catalog only"));
   EXPECT_EQ(run_fake(plan), fit_and_predict);
   document["fits"][0]["method"] = "bins";
-  EXPECT_THROW(parse_workflow(document, "w"), WorkflowError);
+  EXPECT_THROW(parse_workflow(document, "w"), InputError);
 }
 
 TEST_F(PlannerTest, EngineVersionChangeIsNamedAsTheReason) {

@@ -236,7 +236,7 @@ std::vector<Row> workflow_rows() {
     without.at(pointer.parent_pointer()).erase(pointer.back());
     try {
       parse_workflow(without, "probe");
-    } catch (const WorkflowError&) {
+    } catch (const InputError&) {
       row.required = true;
     }
   }

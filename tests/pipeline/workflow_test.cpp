@@ -1,7 +1,7 @@
 // Workflow files: validation errors name the field; sweeps expand to the cartesian product;
 // the plan shares settle nodes between angles and orders every node after its inputs.
 #include "pipeline/errors.h"
-#include "pipeline/json_fields.h"
+#include "core/config_reader.h"
 #include "pipeline/plan.h"
 #include "pipeline/workflow.h"
 
@@ -27,7 +27,7 @@ nlohmann::json minimal() {
 std::string error_of(const nlohmann::json& document) {
   try {
     parse_workflow(document, "w.json");
-  } catch (const WorkflowError& error) {
+  } catch (const InputError& error) {
     return error.what();
   }
   return "";
@@ -143,8 +143,8 @@ namespace {
 
 std::string parse_error_of(const std::string& text) {
   try {
-    parse_json_text(text, "w.json");
-  } catch (const WorkflowError& error) {
+    core::parse_document(text, "w.json");
+  } catch (const InputError& error) {
     return error.what();
   }
   return "";
@@ -179,8 +179,8 @@ TEST(WorkflowDocument, AnOverflowingNumberNamesTheFileAndField) {
 TEST(WorkflowDocument, AFolderOrMissingFileIsNamed) {
   EXPECT_THAT([] {
     try {
-      read_json_file(std::filesystem::temp_directory_path(), "");
-    } catch (const WorkflowError& error) {
+      core::read_document(std::filesystem::temp_directory_path(), "");
+    } catch (const InputError& error) {
       return std::string(error.what());
     }
     return std::string();

@@ -1,13 +1,14 @@
-#include "pipeline/json_fields.h"
+#include "core/config_reader.h"
 
-#include "pipeline/errors.h"
+#include "core/errors.h"
 
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <vector>
 
-namespace chuteflow::pipeline {
+namespace chuteflow::core {
 
 namespace {
 
@@ -15,14 +16,14 @@ std::string type_name(const nlohmann::json& value) { return value.type_name(); }
 
 }  // namespace
 
-void throw_field_error(std::string_view path, const nlohmann::json& value,
+void fail_field(std::string_view path, const nlohmann::json& value,
                        std::string_view requirement) {
   std::ostringstream message;
-  message << path << " = " << shown(value) << ": " << requirement;
-  throw WorkflowError(message.str());
+  message << path << " = " << show(value) << ": " << requirement;
+  throw InputError(message.str());
 }
 
-std::string shown(const nlohmann::json& value) {
+std::string show(const nlohmann::json& value) {
   constexpr std::size_t kLimit = 120;
   std::string text = value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   if (text.size() > kLimit) {
@@ -43,7 +44,7 @@ class ParsePosition {
       case Event::object_start:
       case Event::array_start:
         if (depth >= kMaxJsonDepth) {
-          throw WorkflowError(source + ": " + path_or_top() + ": nested deeper than " +
+          throw InputError(source + ": " + path_or_top() + ": nested deeper than " +
                               std::to_string(kMaxJsonDepth) + " levels");
         }
         frames_.push_back({event == Event::array_start, 0, {}, {}});
@@ -52,7 +53,7 @@ class ParsePosition {
         Frame& frame = frames_.back();
         frame.key = parsed.get<std::string>();
         if (!frame.keys.insert(frame.key).second) {
-          throw WorkflowError(source + ": " + path_or_top() +
+          throw InputError(source + ": " + path_or_top() +
                               ": duplicate key (a JSON object names each key once)");
         }
         break;
@@ -97,7 +98,7 @@ class ParsePosition {
 
 }  // namespace
 
-nlohmann::json parse_json_text(std::string_view text, const std::string& source) {
+nlohmann::json parse_document(std::string_view text, const std::string& source) {
   ParsePosition position;
   try {
     return nlohmann::json::parse(
@@ -105,114 +106,165 @@ nlohmann::json parse_json_text(std::string_view text, const std::string& source)
           return position.on_event(depth, event, parsed, source);
         });
   } catch (const nlohmann::json::parse_error& error) {
-    throw WorkflowError(source + ": not valid JSON: " + error.what());
+    throw InputError(source + ": not valid JSON: " + error.what());
   } catch (const nlohmann::json::out_of_range& error) {
     // The lexer's number overflow (406): a literal beyond a double's range, such as 1e999.
-    throw WorkflowError(source + ": " + position.path_or_top() +
+    throw InputError(source + ": " + position.path_or_top() +
                         ": a number beyond the range of a double (about 1.8e308)");
   }
 }
 
-nlohmann::json read_json_file(const std::filesystem::path& file, const std::string& what) {
+nlohmann::json read_document(const std::filesystem::path& file, const std::string& what) {
   const std::string source = what.empty() ? file.string() : what + " " + file.string();
   std::error_code error;
   if (std::filesystem::is_directory(file, error)) {
-    throw WorkflowError(source + ": is a folder, not a JSON file");
+    throw InputError(source + ": is a folder, not a JSON file");
   }
   std::ifstream stream(file, std::ios::binary);
-  if (!stream) throw WorkflowError(source + ": cannot open");
+  if (!stream) throw InputError(source + ": cannot open");
   std::ostringstream text;
   text << stream.rdbuf();
-  if (stream.bad()) throw WorkflowError(source + ": cannot read");
-  return parse_json_text(text.str(), source);
+  if (stream.bad()) throw InputError(source + ": cannot read");
+  return parse_document(text.str(), source);
 }
 
-JsonFields::JsonFields(const nlohmann::json& object, std::string path)
+ConfigReader::ConfigReader(const nlohmann::json& object, std::string path)
     : object_(object), path_(std::move(path)) {
   if (!object_.is_object()) {
-    throw_field_error(path_, object_, "must be an object, not " + type_name(object_));
+    fail_field(path_, object_, "must be an object, not " + type_name(object_));
   }
 }
 
-std::string JsonFields::field_path(std::string_view key) const {
+std::string ConfigReader::field_path(std::string_view key) const {
   return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
 }
 
-bool JsonFields::has(std::string_view key) const { return object_.contains(key); }
+bool ConfigReader::has(std::string_view key) const { return object_.contains(key); }
 
-const nlohmann::json& JsonFields::required(std::string_view key) {
+const nlohmann::json& ConfigReader::required(std::string_view key) {
   known_.emplace(key);
   if (!object_.contains(key)) {
-    throw WorkflowError(field_path(key) + ": required field is missing");
+    throw InputError(field_path(key) + ": required field is missing");
   }
   return object_.at(std::string(key));
 }
 
-const nlohmann::json* JsonFields::optional(std::string_view key) {
+const nlohmann::json* ConfigReader::optional(std::string_view key) {
   known_.emplace(key);
   auto it = object_.find(key);
   return it == object_.end() ? nullptr : &*it;
 }
 
-std::string JsonFields::string(std::string_view key, std::string fallback) {
+std::string ConfigReader::string(std::string_view key, std::string fallback) {
   const nlohmann::json* value = optional(key);
   if (value == nullptr) return fallback;
-  if (!value->is_string()) throw_field_error(field_path(key), *value, "must be a string");
+  if (!value->is_string()) fail_field(field_path(key), *value, "must be a string");
   return value->get<std::string>();
 }
 
-std::string JsonFields::required_string(std::string_view key) {
+std::string ConfigReader::required_string(std::string_view key) {
   const nlohmann::json& value = required(key);
   if (!value.is_string() || value.get<std::string>().empty()) {
-    throw_field_error(field_path(key), value, "must be a non-empty string");
+    fail_field(field_path(key), value, "must be a non-empty string");
   }
   return value.get<std::string>();
 }
 
-bool JsonFields::boolean(std::string_view key, bool fallback) {
+bool ConfigReader::boolean(std::string_view key, bool fallback) {
   const nlohmann::json* value = optional(key);
   if (value == nullptr) return fallback;
-  if (!value->is_boolean()) throw_field_error(field_path(key), *value, "must be true or false");
+  if (!value->is_boolean()) fail_field(field_path(key), *value, "must be true or false");
   return value->get<bool>();
 }
 
-double JsonFields::number(std::string_view key, double fallback, double min, double max) {
+double ConfigReader::number(std::string_view key, double fallback, double min, double max) {
   const nlohmann::json* value = optional(key);
   if (value == nullptr) return fallback;
-  if (!value->is_number()) throw_field_error(field_path(key), *value, "must be a number");
+  if (!value->is_number()) fail_field(field_path(key), *value, "must be a number");
   const double number = value->get<double>();
   if (number < min || number > max) {
     std::ostringstream bound;
     bound << "must satisfy " << min << " <= " << key << " <= " << max;
-    throw_field_error(field_path(key), *value, bound.str());
+    fail_field(field_path(key), *value, bound.str());
   }
   return number;
 }
 
-std::vector<std::string> JsonFields::strings(std::string_view key,
+std::vector<std::string> ConfigReader::strings(std::string_view key,
                                              std::vector<std::string> fallback) {
   const nlohmann::json* value = optional(key);
   if (value == nullptr) return fallback;
-  if (!value->is_array()) throw_field_error(field_path(key), *value, "must be a list of strings");
+  if (!value->is_array()) fail_field(field_path(key), *value, "must be a list of strings");
   std::vector<std::string> result;
   for (std::size_t i = 0; i < value->size(); ++i) {
     const nlohmann::json& item = (*value)[i];
     if (!item.is_string()) {
-      throw_field_error(field_path(key) + "[" + std::to_string(i) + "]", item, "must be a string");
+      fail_field(field_path(key) + "[" + std::to_string(i) + "]", item, "must be a string");
     }
     result.push_back(item.get<std::string>());
   }
   return result;
 }
 
-nlohmann::json JsonFields::object(std::string_view key) {
+const nlohmann::json& ConfigReader::object(std::string_view key) {
+  static const nlohmann::json kEmpty = nlohmann::json::object();
   const nlohmann::json* value = optional(key);
-  if (value == nullptr) return nlohmann::json::object();
-  if (!value->is_object()) throw_field_error(field_path(key), *value, "must be an object");
+  if (value == nullptr) return kEmpty;
+  if (!value->is_object()) fail_field(field_path(key), *value, "must be an object");
   return *value;
 }
 
-void JsonFields::reject_unknown() const {
+double ConfigReader::number(std::string_view key, std::optional<double> fallback) {
+  const nlohmann::json* value = fallback ? optional(key) : &required(key);
+  if (value == nullptr) return *fallback;
+  if (!value->is_number()) fail_field(field_path(key), *value, "must be a number");
+  return value->get<double>();
+}
+
+double ConfigReader::number_or_null(std::string_view key, double fallback) {
+  const nlohmann::json* value = optional(key);
+  if (value == nullptr) return fallback;
+  if (value->is_null()) return std::numeric_limits<double>::quiet_NaN();
+  if (!value->is_number()) fail_field(field_path(key), *value, "must be a number or null");
+  return value->get<double>();
+}
+
+std::int64_t ConfigReader::integer(std::string_view key, std::optional<std::int64_t> fallback) {
+  const nlohmann::json* value = fallback ? optional(key) : &required(key);
+  if (value == nullptr) return *fallback;
+  if (!value->is_number_integer() ||
+      (value->is_number_unsigned() &&
+       value->get<std::uint64_t>() >
+           static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))) {
+    fail_field(field_path(key), *value, "must be an integer");
+  }
+  return value->get<std::int64_t>();
+}
+
+std::uint64_t ConfigReader::unsigned_integer(std::string_view key, std::uint64_t fallback) {
+  const nlohmann::json* value = optional(key);
+  if (value == nullptr) return fallback;
+  if (!value->is_number_unsigned()) {
+    fail_field(field_path(key), *value, "must be a non-negative integer");
+  }
+  return value->get<std::uint64_t>();
+}
+
+void ConfigReader::fail_choice(std::string_view key, const nlohmann::json& value,
+                               const std::vector<std::string_view>& names) const {
+  std::string listed;
+  for (std::string_view name : names) {
+    if (!listed.empty()) listed += ", ";
+    listed.append("\"").append(name).append("\"");
+  }
+  fail_field(field_path(key), value, "must be one of " + listed);
+}
+
+std::string index_path(std::string_view parent, std::size_t index) {
+  return std::string(parent) + "[" + std::to_string(index) + "]";
+}
+
+void ConfigReader::reject_unknown() const {
   for (const auto& [key, value] : object_.items()) {
     if (!known_.contains(key)) {
       std::ostringstream known;
@@ -221,10 +273,10 @@ void JsonFields::reject_unknown() const {
         known << separator << name;
         separator = ", ";
       }
-      throw WorkflowError(field_path(key) + ": unknown key (known keys here: " + known.str() +
+      throw InputError(field_path(key) + ": unknown key (known keys here: " + known.str() +
                           ")");
     }
   }
 }
 
-}  // namespace chuteflow::pipeline
+}  // namespace chuteflow::core
