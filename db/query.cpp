@@ -210,6 +210,20 @@ PreparedStatement prepare_where(sqlite::Connection& connection, std::string_view
   return statement;
 }
 
+/// SQLite's limit on the length of a string or blob, lowered for one user query and restored.
+class LengthLimit {
+ public:
+  LengthLimit(sqlite3* handle, int limit)
+      : handle_(handle), previous_(sqlite3_limit(handle, SQLITE_LIMIT_LENGTH, limit)) {}
+  ~LengthLimit() { sqlite3_limit(handle_, SQLITE_LIMIT_LENGTH, previous_); }
+  LengthLimit(const LengthLimit&) = delete;
+  LengthLimit& operator=(const LengthLimit&) = delete;
+
+ private:
+  sqlite3* handle_;
+  int previous_;
+};
+
 ResultTable select_rows(sqlite::Connection& connection, std::string_view view,
                         std::string_view where, const QueryLimits& limits) {
   const PreparedStatement statement = prepare_where(connection, view, where);
@@ -217,6 +231,8 @@ ResultTable select_rows(sqlite::Connection& connection, std::string_view view,
       std::chrono::steady_clock::now() + limits.time_limit;
   // Checked every 10^4 virtual-machine steps: well under a millisecond apart.
   sqlite3_progress_handler(connection.handle(), 10000, stop_after_deadline, &deadline);
+  // No value a view holds comes near 64 MiB; a user's randomblob(1e9) would take a gigabyte.
+  const LengthLimit length_limit(connection.handle(), 64 << 20);
   ResultTable table;
   const int columns = sqlite3_column_count(statement.get());
   for (int c = 0; c < columns; ++c)
@@ -235,7 +251,8 @@ ResultTable select_rows(sqlite::Connection& connection, std::string_view view,
           std::to_string(limits.time_limit.count()) +
           " ms (a recursive or cross-joined expression?); nothing was changed");
     }
-    if (primary == SQLITE_ERROR || primary == SQLITE_AUTH || primary == SQLITE_READONLY) {
+    if (primary == SQLITE_ERROR || primary == SQLITE_AUTH || primary == SQLITE_READONLY ||
+        primary == SQLITE_TOOBIG) {
       throw QueryRefusedError("--where '" + shown(where) +
                               "' refused while running: " + sqlite3_errmsg(connection.handle()));
     }

@@ -100,16 +100,19 @@ void SceneConfig::validate() const {
           "must satisfy 0 <= p < 1 (diameters uniform in [1 - p, 1 + p])");
   require(base.diameter > 0.0, "scene.base.diameter", base.diameter, "must be > 0");
 
-  require(contact.young_modulus > 0.0 && std::isfinite(contact.young_modulus),
-          "scene.contact.young_modulus", contact.young_modulus, "must be > 0 (dimensionless)");
+  require(contact.young_modulus > 0.0 &&
+              contact.young_modulus <= reference.stress_from_Pa(kMaxYoungModulusPa),
+          "scene.contact.young_modulus", contact.young_modulus,
+          "must be > 0 (dimensionless) and at most 1e12 Pa in the reference units");
   require(contact.poisson_ratio >= 0.0 && contact.poisson_ratio < 0.5,
           "scene.contact.poisson_ratio", contact.poisson_ratio, "must satisfy 0 <= nu < 0.5");
   require(contact.restitution > 0.0 && contact.restitution <= 1.0, "scene.contact.restitution",
           contact.restitution, "must satisfy 0 < e_n <= 1");
-  require(contact.friction >= 0.0, "scene.contact.friction", contact.friction,
-          "must satisfy mu >= 0");
-  require(contact.rolling_friction >= 0.0, "scene.contact.rolling_friction",
-          contact.rolling_friction, "must satisfy mu_r >= 0");
+  require(contact.friction >= 0.0 && contact.friction <= kMaxFriction, "scene.contact.friction",
+          contact.friction, "must satisfy 0 <= mu <= 10");
+  require(contact.rolling_friction >= 0.0 && contact.rolling_friction <= kMaxFriction,
+          "scene.contact.rolling_friction", contact.rolling_friction,
+          "must satisfy 0 <= mu_r <= 10");
   try {
     contact.law_params().validate();
   } catch (const std::invalid_argument& error) {
@@ -171,9 +174,12 @@ void SceneConfig::validate() const {
          "does not fit in the insertion region (lattice capacity " + std::to_string(capacity) +
              " below scene.insertion.height = " + format_value(insertion.height) + ")");
   }
-  require(settle.kinetic_energy_threshold > 0.0, "scene.settle.kinetic_energy_threshold",
-          settle.kinetic_energy_threshold, "must be > 0");
-  require(settle.max_time > 0.0, "scene.settle.max_time", settle.max_time, "must be > 0");
+  // Above 1 m g d per grain a bed still falling would count as settled.
+  require(settle.kinetic_energy_threshold > 0.0 && settle.kinetic_energy_threshold <= 1.0,
+          "scene.settle.kinetic_energy_threshold", settle.kinetic_energy_threshold,
+          "must satisfy 0 < threshold <= 1 (m g d per grain)");
+  require(settle.max_time > 0.0 && settle.max_time <= kMaxDuration, "scene.settle.max_time",
+          settle.max_time, "must satisfy 0 < max_time <= 1e6");
 }
 
 SceneConfig SceneConfig::from_json(const json& json_config) {
@@ -213,7 +219,8 @@ SceneConfig SceneConfig::from_json(const json& json_config) {
       config.contact.young_modulus = contact.number("young_modulus", std::nullopt);
     } else {
       const double pa = contact.number("young_modulus_pa", std::nullopt);
-      require(pa > 0.0, contact.field_path("young_modulus_pa"), pa, "must be > 0");
+      require(pa > 0.0 && pa <= kMaxYoungModulusPa, contact.field_path("young_modulus_pa"), pa,
+              "must satisfy 0 < E <= 1e12 Pa (diamond: 1.2e12 Pa)");
       config.contact.young_modulus = config.reference.stress_from_Pa(pa);
     }
     config.contact.poisson_ratio = contact.number("poisson_ratio", config.contact.poisson_ratio);
@@ -351,21 +358,26 @@ nlohmann::json InstabilityLimits::to_json() const {
 double FlowConfig::theta_rad() const { return theta_deg * std::numbers::pi / 180.0; }
 
 void FlowConfig::validate() const {
-  require(theta_deg > 0.0 && theta_deg < 90.0, "flow.theta_deg", theta_deg,
+  require(theta_deg > 0.0 && theta_deg < kMaxThetaDeg, "flow.theta_deg", theta_deg,
           "must satisfy 0 < theta < 90 degrees");
-  require(duration > 0.0 && std::isfinite(duration), "flow.duration", duration, "must be > 0");
-  require(output_interval > 0.0, "flow.output_interval", output_interval, "must be > 0");
-  require(profile_interval > 0.0, "flow.profile_interval", profile_interval, "must be > 0");
+  require(duration > 0.0 && duration <= kMaxDuration, "flow.duration", duration,
+          "must satisfy 0 < duration <= 1e6");
+  require(output_interval > 0.0 && output_interval <= kMaxDuration, "flow.output_interval",
+          output_interval, "must satisfy 0 < interval <= 1e6");
+  require(profile_interval > 0.0 && profile_interval <= kMaxDuration, "flow.profile_interval",
+          profile_interval, "must satisfy 0 < interval <= 1e6");
   require(profile_start >= 0.0, "flow.profile_start", profile_start, "must be >= 0");
   require(snapshot.interval >= 0.0, "flow.snapshot.interval", snapshot.interval,
           "must be >= 0 (0: no snapshots)");
   require(snapshot.start >= 0.0, "flow.snapshot.start", snapshot.start, "must be >= 0");
   require(snapshot.end >= snapshot.start, "flow.snapshot.end", snapshot.end,
           "must be >= flow.snapshot.start");
-  require(checkpoint_interval >= 0.0, "flow.checkpoint_interval", checkpoint_interval,
-          "must be >= 0 (0: no checkpoints)");
+  require(checkpoint_interval >= 0.0 && checkpoint_interval <= kMaxDuration,
+          "flow.checkpoint_interval", checkpoint_interval,
+          "must satisfy 0 <= interval <= 1e6 (0: no checkpoints)");
   instability.validate("flow.instability");
-  require(threads >= 1 && threads <= 1024, "flow.threads", threads, "must satisfy 1 <= n <= 1024");
+  require(threads >= 1 && threads <= kMaxThreads, "flow.threads", threads,
+          "must satisfy 1 <= n <= 1024");
 }
 
 FlowConfig FlowConfig::from_json(const json& json_config) {

@@ -148,6 +148,15 @@ struct SnapshotWindow {
   double interval = 0.0;
 };
 
+/// Physical bounds a config shares with every reader of it (the workflow, the stage options,
+/// predict). Beyond them a value is a typo, not a study: E = 1e308 Pa would mean some 10^60
+/// times the steps of E = 1e7 Pa, an interval of 1e308 no output at all.
+inline constexpr double kMaxThetaDeg = 90.0;         // exclusive: 0 < theta < 90
+inline constexpr double kMaxDuration = 1.0e6;        // t0: a simulated time or interval
+inline constexpr double kMaxYoungModulusPa = 1.0e12;  // diamond is 1.2e12 Pa
+inline constexpr double kMaxFriction = 10.0;          // sliding and rolling coefficients
+inline constexpr int kMaxThreads = 1024;
+
 /// The flow run. Intervals are in simulated time and are rounded to whole steps.
 struct FlowConfig {
   double theta_deg = 0.0;

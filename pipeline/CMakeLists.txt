@@ -15,6 +15,7 @@ add_library(chuteflow_pipeline STATIC
   runner_summary.cpp
   shard_merge.cpp
   slurm_executor.cpp
+  cli_checks.cpp
   stage_cli.cpp
   resolve.cpp
   stage_registry.cpp

@@ -3,7 +3,6 @@
 #include "pipeline/cost_model.h"
 #include "pipeline/errors.h"
 #include "pipeline/interrupt.h"
-#include "core/config_reader.h"
 #include "pipeline/local_executor.h"
 #include "pipeline/runner.h"
 #include "pipeline/runner_summary.h"
@@ -17,6 +16,7 @@
 #include "pipeline/stages/stage_configs.h"
 #include "pipeline/workflow.h"
 
+#include "core/config_reader.h"
 #include "db/catalog.h"
 #include "db/query.h"
 
@@ -25,6 +25,7 @@
 #include <sys/ioctl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -447,6 +448,20 @@ int chuteflow_main(int argc, char** argv) {
       ->capture_default_str();
   exporter->add_option("--catalog", flags.catalog, "the catalog file; default ./chuteflow.db");
 
+  // CLI11 reports a mistyped command as "A subcommand is required": name it and the commands.
+  const std::vector<CLI::App*> commands_known = app.get_subcommands({});
+  const auto is_command = [&](const CLI::App* command) { return command->get_name() == argv[1]; };
+  if (argc > 1 && argv[1][0] != '-' &&
+      std::none_of(commands_known.begin(), commands_known.end(), is_command)) {
+    std::string commands;
+    for (const CLI::App* command : commands_known) {
+      if (!commands.empty()) commands += ", ";
+      commands += command->get_name();
+    }
+    std::cerr << "chuteflow: unknown command '" << argv[1] << "' (commands: " << commands
+              << ")\nRun with --help for more information.\n";
+    return kExitBadInput;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {

@@ -2,14 +2,15 @@
 
 #include "pipeline/catalog_stack.h"
 #include "pipeline/errors.h"
-#include "core/config_reader.h"
 #include "pipeline/progress.h"
 #include "pipeline/stage_flags.h"
 #include "pipeline/stage_registry.h"
 #include "pipeline/stages/stage_configs.h"
 #include "pipeline/stages/stage_runner.h"
 
+#include "core/config_reader.h"
 #include "db/catalog.h"
+#include "dem/scene.h"
 #include "dem/version.h"
 
 #include <CLI/CLI.hpp>
@@ -214,7 +215,8 @@ int stage_main(std::string_view name, int argc, char** argv) {
   app.add_option("--threads", common.threads,
                  stage.runs_simulation
                      ? "threads of the engine (results do not depend on it)"
-                     : "unused: this stage runs no simulation (accepted like every stage)");
+                     : "unused: this stage runs no simulation (accepted like every stage)")
+      ->check(CLI::Range(1, dem::kMaxThreads));
   // What the workflow runner and cluster jobs pass: not for a user, so not in --help.
   app.add_option("--request", common.request_file,
                  "a stage request file (JSON, as the workflow runner writes it) instead of flags")

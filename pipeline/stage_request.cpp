@@ -1,8 +1,9 @@
 #include "pipeline/stage_request.h"
 
 #include "pipeline/errors.h"
-#include "core/config_reader.h"
 #include "pipeline/stage_registry.h"
+
+#include "core/config_reader.h"
 
 namespace chuteflow::pipeline {
 

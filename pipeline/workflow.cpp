@@ -1,7 +1,9 @@
 #include "pipeline/workflow.h"
 
 #include "pipeline/errors.h"
+
 #include "core/config_reader.h"
+#include "dem/scene.h"
 
 #include <algorithm>
 #include <cmath>
@@ -15,10 +17,6 @@ namespace {
 
 // Ranges are at most this long: a longer sweep is almost certainly a typo in `step`.
 constexpr double kMaxRangeValues = 10000;
-
-std::string index_path(const std::string& path, std::size_t index) {
-  return path + "[" + std::to_string(index) + "]";
-}
 
 /// A range value rounded to 12 significant digits, so that 22 + 3 * 0.1 hashes the same as 22.3.
 double rounded(double value) {
@@ -81,6 +79,11 @@ Study parse_study(const nlohmann::json& object, const std::string& where, std::s
   for (const auto& [key, spec] : vary.items()) {
     const std::string axis_path = fields.field_path("vary") + "." + key;
     check_override_path(key, axis_path);
+    if (!spec.is_array() && !spec.is_object()) {
+      core::fail_field(axis_path, spec,
+                       "must be a list of values or a range {from, to, step} (a single value "
+                       "belongs in the study's \"set\")");
+    }
     study.vary.push_back({key, expand_values(spec, axis_path)});
   }
   if (const nlohmann::json* cases = fields.optional("cases")) {
@@ -89,7 +92,7 @@ Study parse_study(const nlohmann::json& object, const std::string& where, std::s
     }
     for (std::size_t i = 0; i < cases->size(); ++i) {
       study.cases.push_back(
-          parse_overrides((*cases)[i], index_path(fields.field_path("cases"), i)));
+          parse_overrides((*cases)[i], core::index_path(fields.field_path("cases"), i)));
     }
   }
   fields.reject_unknown();
@@ -101,7 +104,7 @@ std::vector<StageKind> parse_scene_stages(core::ConfigReader& fields) {
   const std::vector<StageKind> chain = {StageKind::settle, StageKind::flow, StageKind::sample};
   std::vector<StageKind> stages;
   for (std::size_t i = 0; i < names.size(); ++i) {
-    const std::string where = index_path(fields.field_path("stages"), i);
+    const std::string where = core::index_path(fields.field_path("stages"), i);
     if (i >= chain.size() || parse_stage(names[i]) != chain[i]) {
       core::fail_field(where, names[i],
                         "per-scene stages must be a prefix of [\"settle\", \"flow\", \"sample\"] "
@@ -124,7 +127,7 @@ FitSpec parse_fit(const nlohmann::json& object, const std::string& where, std::s
   }
   for (std::size_t i = 0; i < fit.models.size(); ++i) {
     if (!kModels.contains(fit.models[i])) {
-      core::fail_field(index_path(fields.field_path("models"), i), fit.models[i],
+      core::fail_field(core::index_path(fields.field_path("models"), i), fit.models[i],
                         "must be one of \"mk\", \"jfp\"");
     }
   }
@@ -159,9 +162,18 @@ PredictSpec parse_prediction(const nlohmann::json& object, const std::string& wh
     }
   }
   const std::string theta_path = fields.field_path("theta_deg");
-  for (const nlohmann::json& value : expand_values(fields.required("theta_deg"), theta_path)) {
-    if (!value.is_number() || value.get<double>() <= 0.0 || value.get<double>() >= 90.0) {
-      core::fail_field(theta_path, value, "must satisfy 0 < theta_deg < 90");
+  const nlohmann::json& theta_spec = fields.required("theta_deg");
+  const std::vector<nlohmann::json> angles = expand_values(theta_spec, theta_path);
+  for (std::size_t i = 0; i < angles.size(); ++i) {
+    const nlohmann::json& value = angles[i];
+    if (!value.is_number() || value.get<double>() <= 0.0 ||
+        value.get<double>() >= dem::kMaxThetaDeg) {
+      // A range's first or last value is its "from" or "to".
+      const std::string path = theta_spec.is_array() ? core::index_path(theta_path, i)
+                               : !theta_spec.is_object() ? theta_path
+                               : i == 0                  ? theta_path + ".from"
+                                                         : theta_path + ".to";
+      core::fail_field(path, value, "must satisfy 0 < theta_deg < 90");
     }
     prediction.theta_deg.push_back(value.get<double>());
   }
@@ -257,7 +269,7 @@ std::vector<nlohmann::json> expand_values(const nlohmann::json& spec, const std:
     }
     std::vector<nlohmann::json> values;
     for (std::size_t i = 0; i < spec.size(); ++i) {
-      if (spec[i].is_null()) core::fail_field(index_path(path, i), spec[i], "must not be null");
+      if (spec[i].is_null()) core::fail_field(core::index_path(path, i), spec[i], "must not be null");
       values.push_back(spec[i]);
     }
     return values;
@@ -309,7 +321,7 @@ Workflow parse_workflow(const nlohmann::json& document, const std::string& sourc
     }
     double scenes = 0.0;
     for (std::size_t i = 0; i < studies.size(); ++i) {
-      workflow.studies.push_back(parse_study(studies[i], index_path("studies", i), i));
+      workflow.studies.push_back(parse_study(studies[i], core::index_path("studies", i), i));
       const Study& study = workflow.studies.back();
       double product = static_cast<double>(std::max<std::size_t>(1, study.cases.size()));
       for (const SweepAxis& axis : study.vary) product *= static_cast<double>(axis.values.size());
@@ -318,7 +330,7 @@ Workflow parse_workflow(const nlohmann::json& document, const std::string& sourc
         const std::string count = scenes > 1e15
                                       ? std::string("over 1e15")
                                       : std::to_string(static_cast<long long>(scenes));
-        throw InputError(index_path("studies", i) + ": the studies give " + count +
+        throw InputError(core::index_path("studies", i) + ": the studies give " + count +
                             " scenes, more than 10000 (each one a settle, a flow and a sample)");
       }
     }
@@ -327,9 +339,9 @@ Workflow parse_workflow(const nlohmann::json& document, const std::string& sourc
       if (!fits->is_array()) core::fail_field("fits", *fits, "must be a list of fits");
       std::set<std::string> names;
       for (std::size_t i = 0; i < fits->size(); ++i) {
-        FitSpec fit = parse_fit((*fits)[i], index_path("fits", i), i);
+        FitSpec fit = parse_fit((*fits)[i], core::index_path("fits", i), i);
         if (!names.insert(fit.name).second) {
-          core::fail_field(index_path("fits", i) + ".name", fit.name, "must be unique");
+          core::fail_field(core::index_path("fits", i) + ".name", fit.name, "must be unique");
         }
         workflow.fits.push_back(std::move(fit));
       }
@@ -344,7 +356,7 @@ Workflow parse_workflow(const nlohmann::json& document, const std::string& sourc
       }
       for (std::size_t i = 0; i < predictions->size(); ++i) {
         workflow.predictions.push_back(
-            parse_prediction((*predictions)[i], index_path("predictions", i), workflow.fits));
+            parse_prediction((*predictions)[i], core::index_path("predictions", i), workflow.fits));
       }
     }
     const nlohmann::json report_json = fields.object("report");

@@ -5,6 +5,7 @@
 // bit, the outputs equal those of an uninterrupted run.
 #include "pipeline/accuracy/convergence.h"
 #include "pipeline/accuracy/overlap_check.h"
+#include "pipeline/cli_checks.h"
 #include "pipeline/errors.h"
 #include "pipeline/progress.h"
 #include "pipeline/report/vtk_writer.h"
@@ -103,10 +104,13 @@ std::optional<std::pair<dem::State, FlowRecord>> resume(db::Catalog& catalog,
 void flow_options(CLI::App& app, StageFlags& flags) {
   app.add_option("--settled", flags.settled, "the settle execution: id or key hash");
   app.add_option("--config", flags.config_file, "flow JSON (dem/scene.h FlowConfig)");
-  app.add_option("--theta", flags.theta_deg, "inclination in degrees (overrides the config)");
-  app.add_option("--duration", flags.duration, "simulated time in sqrt(d/g)");
+  app.add_option("--theta", flags.theta_deg, "inclination in degrees (overrides the config)")
+      ->check(finite_between(0.0, dem::kMaxThetaDeg));
+  app.add_option("--duration", flags.duration, "simulated time in sqrt(d/g)")
+      ->check(finite_above(0.0, dem::kMaxDuration));
   app.add_option("--checkpoint-interval", flags.checkpoint_interval,
-                 "simulated time between checkpoints");
+                 "simulated time between checkpoints (0: none)")
+      ->check(finite_within(0.0, dem::kMaxDuration));
 }
 
 void flow_request(const StageDeclaration& self, const StageFlags& flags,

@@ -1,11 +1,13 @@
 // predict: the steady bulk flow at theta from fitted laws ("<fit>" input) or the paper's
 // ("patro2024"): I, phi, H and mu. Reads only the catalog. The fit/ JSON form of the prediction
 // is the artifact "prediction".
+#include "pipeline/cli_checks.h"
 #include "pipeline/errors.h"
 #include "pipeline/stage_flags.h"
 #include "pipeline/stages/stage_configs.h"
 #include "pipeline/stages/stages.h"
 
+#include "dem/scene.h"
 #include "fit/errors.h"
 #include "fit/fit.h"
 #include "fit/predict.h"
@@ -38,9 +40,9 @@ void predict_options(CLI::App& app, StageFlags& flags) {
                  "patro2024, a fit's NAME/MODEL as a workflow names it (all/mk), or the "
                  "execution id of a fit");
   app.add_option("--theta", flags.theta_deg, "inclination in degrees")
-      ->check(CLI::Range(1.0e-6, 89.999));
+      ->check(finite_between(0.0, dem::kMaxThetaDeg));
   app.add_option("--settled-height", flags.settled_height, "settled layer height H_min in d")
-      ->check(CLI::PositiveNumber);
+      ->check(finite_above(0.0, 1.0e6));
 }
 
 namespace {

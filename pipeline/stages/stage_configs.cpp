@@ -1,12 +1,12 @@
 #include "pipeline/stages/stage_configs.h"
 
 #include "pipeline/errors.h"
-#include "core/config_reader.h"
 #include "pipeline/sample/sample_config.h"
 #include "pipeline/stage_registry.h"
 #include "pipeline/stages/report_stage.h"
 #include "pipeline/stages/stage_runner.h"
 
+#include "core/config_reader.h"
 #include "db/query.h"
 #include "dem/scene.h"
 #include "dem/version.h"
@@ -142,8 +142,11 @@ PredictStageConfig PredictStageConfig::from_json(const nlohmann::json& config) {
   core::ConfigReader fields(config, "predict");
   PredictStageConfig parsed;
   parsed.laws = fields.required_string("laws");
-  parsed.theta_deg = fields.number("theta_deg", 0.0, 1.0e-6, 89.999);
-  fields.required("theta_deg");
+  parsed.theta_deg = fields.number("theta_deg", std::nullopt);
+  if (!(parsed.theta_deg > 0.0 && parsed.theta_deg < dem::kMaxThetaDeg)) {
+    core::fail_field(fields.field_path("theta_deg"), parsed.theta_deg,
+                     "must satisfy 0 < theta_deg < 90");
+  }
   parsed.options = fields.object("options");
   fields.reject_unknown();
   core::ConfigReader options(parsed.options, "predict.options");

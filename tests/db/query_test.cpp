@@ -4,6 +4,7 @@
 
 #include "tests/db/test_support.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -135,6 +136,21 @@ TEST_F(Query, WhereCannotWriteOrEscapeTheExpression) {
                 .find("22.0"),
             std::string::npos);
   EXPECT_NE(query("runs", "message = 'a;b'", QueryFormat::kCsv).find("run_id"), std::string::npos);
+}
+
+TEST_F(Query, AQueryThatWouldBuildAHugeValueIsRefusedNamingTheWhereClause) {
+  // randomblob(1e9) would take a gigabyte of memory; a user query may build at most 64 MiB.
+  const std::string before = file_hash(file_);
+  for (const std::string where : {"randomblob(1000000000) IS NULL", "zeroblob(2000000000) IS NULL"}) {
+    std::ostringstream out;
+    try {
+      run_query(file_, "bulk", where, QueryFormat::kCsv, out, {std::chrono::seconds(20)});
+      FAIL() << where << " returned";
+    } catch (const QueryRefusedError& error) {
+      EXPECT_THAT(std::string(error.what()), ::testing::HasSubstr("--where")) << where;
+    }
+  }
+  EXPECT_EQ(file_hash(file_), before);
 }
 
 TEST_F(Query, AQueryThatRunsPastItsTimeLimitIsStopped) {

@@ -112,14 +112,36 @@ TEST(SceneConfig, APeriodThatIsNotAWholeNumberOfBaseSpheresIsRefusedWithTheNeare
   EXPECT_EQ(scene_error(config), "no error");
 }
 
+TEST(SceneConfig, RefusesFiniteButAbsurdMaterialsAndSettleLimits) {
+  json config = paper_scene_json();
+  config["contact"]["young_modulus_pa"] = 1e308;
+  EXPECT_THAT(scene_error(config),
+              HasSubstr("scene.contact.young_modulus_pa = 1e+308: must satisfy 0 < E <= 1e12 Pa"));
+  config = paper_scene_json();
+  config["contact"]["friction"] = 1e308;
+  EXPECT_THAT(scene_error(config),
+              HasSubstr("scene.contact.friction = 1e+308: must satisfy 0 <= mu <= 10"));
+  config = paper_scene_json();
+  config["settle"] = {{"max_time", 1e308}};
+  EXPECT_THAT(scene_error(config), HasSubstr("scene.settle.max_time = 1e+308"));
+  config = paper_scene_json();
+  config["settle"] = {{"kinetic_energy_threshold", 1e308}};
+  EXPECT_THAT(scene_error(config), HasSubstr("scene.settle.kinetic_energy_threshold = 1e+308"));
+  // The bounds leave every real material in: steel's 2e11 Pa and a friction of 1.
+  config = paper_scene_json();
+  config["contact"]["young_modulus_pa"] = 2e11;
+  config["contact"]["friction"] = 1.0;
+  EXPECT_EQ(scene_error(config), "no error");
+}
+
 TEST(SceneConfig, RejectsUnknownMissingAndMistypedFields) {
   json config = paper_scene_json();
   config["contact"]["frition"] = 0.5;
-  EXPECT_THAT(scene_error(config), HasSubstr("scene.contact.frition: unknown field"));
+  EXPECT_THAT(scene_error(config), HasSubstr("scene.contact.frition: unknown key"));
 
   config = paper_scene_json();
   config["neighbour"] = {{"skin", 0.5}};
-  EXPECT_THAT(scene_error(config), HasSubstr("scene.neighbour: unknown field"));
+  EXPECT_THAT(scene_error(config), HasSubstr("scene.neighbour: unknown key"));
 
   config = paper_scene_json();
   config["contact"].erase("friction");
@@ -131,7 +153,7 @@ TEST(SceneConfig, RejectsUnknownMissingAndMistypedFields) {
 
   config = paper_scene_json();
   config["particle_count"] = 80.5;
-  EXPECT_THAT(scene_error(config), HasSubstr("scene.particle_count: must be an integer"));
+  EXPECT_THAT(scene_error(config), HasSubstr("scene.particle_count = 80.5: must be an integer"));
 
   config = paper_scene_json();
   config["contact"]["young_modulus"] = 7.79e5;  // as well as young_modulus_pa
@@ -161,14 +183,25 @@ TEST(FlowConfig, ValidatesInclinationAndIntervals) {
               HasSubstr("flow.theta_deg = 90: must satisfy 0 < theta < 90 degrees"));
   EXPECT_THAT(flow_error({{"theta_deg", 0}, {"duration", 100}}), HasSubstr("flow.theta_deg = 0"));
   EXPECT_THAT(flow_error({{"theta_deg", 26}, {"duration", 100}, {"output_interval", 0}}),
-              HasSubstr("flow.output_interval = 0: must be > 0"));
+              HasSubstr("flow.output_interval = 0: must satisfy 0 < interval <= 1e6"));
   EXPECT_THAT(flow_error({{"theta_deg", 26},
                           {"duration", 100},
                           {"instability", {{"max_overlap_fraction", 2}}}}),
               HasSubstr("flow.instability.max_overlap_fraction = 2"));
   EXPECT_THAT(flow_error({{"theta_deg", 26}, {"duration", 100}, {"thread", 2}}),
-              HasSubstr("flow.thread: unknown field"));
+              HasSubstr("flow.thread: unknown key"));
   EXPECT_THAT(flow_error({{"theta_deg", 26}}), HasSubstr("flow.duration: required field"));
+}
+
+// Finite but absurd values are refused with the field and its bound: 1e308 is a number, but
+// as an interval it means no output, and as E some 10^60 times the steps.
+TEST(FlowConfig, RefusesAbsurdlyLargeTimesAndIntervals) {
+  for (const char* key : {"duration", "output_interval", "profile_interval", "checkpoint_interval"}) {
+    json config = {{"theta_deg", 26}, {"duration", 100}};
+    config[key] = 1e308;
+    EXPECT_THAT(flow_error(config), HasSubstr(std::string("flow.") + key + " = 1e+308: must satisfy"))
+        << key;
+  }
 }
 
 }  // namespace

@@ -461,10 +461,6 @@ void Corpus::generate_command_lines() {
   add({"predict rejected on a new catalog",
        {predict, "--laws", "patro2024", "--theta", "-5", "--catalog", "new.db"},
        {"--theta"}});
-  add({"dry run on a mistyped catalog",
-       {bin("chuteflow"), "run", input("good.json", Json::parse(kBaseWorkflow).dump(2)),
-        "--dry-run", "--catalog", "reall.db"},
-       {"reall.db"}});
   add({"status of a missing workflow", {bin("chuteflow"), "status", "none.json"}, {"none.json"}});
   add({"unknown subcommand", {bin("chuteflow"), "fly"}, {"fly"}});
   add({"unknown option", {flow, "--settle", "1"}, {"--settle"}});

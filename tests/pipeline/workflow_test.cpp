@@ -1,9 +1,10 @@
 // Workflow files: validation errors name the field; sweeps expand to the cartesian product;
 // the plan shares settle nodes between angles and orders every node after its inputs.
 #include "pipeline/errors.h"
-#include "core/config_reader.h"
 #include "pipeline/plan.h"
 #include "pipeline/workflow.h"
+
+#include "core/config_reader.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -51,6 +52,22 @@ TEST(Workflow, BadRangeNamesTheBound) {
   EXPECT_THAT(error_of(document), HasSubstr("studies[0].vary.flow.theta_deg.step = 0: must be > 0"));
   document["studies"][0]["vary"]["flow.theta_deg"] = {{"from", 30}, {"to", 22}, {"step", 2}};
   EXPECT_THAT(error_of(document), HasSubstr("flow.theta_deg.to = 22: must be >= from"));
+}
+
+TEST(Workflow, AVaryAxisIsAListOrARangeNotOneValue) {
+  nlohmann::json document = minimal();
+  document["studies"][0]["vary"]["flow.theta_deg"] = 17.5;
+  EXPECT_THAT(error_of(document),
+              HasSubstr("studies[0].vary.flow.theta_deg = 17.5: must be a list of values or a "
+                        "range"));
+}
+
+TEST(Workflow, APredictionRangeOutOfBoundsNamesItsEnd) {
+  nlohmann::json document = minimal();
+  document["fits"] = nlohmann::json::array();
+  document["predictions"] = {
+      {{"laws", "patro2024"}, {"theta_deg", {{"from", -1}, {"to", 30}, {"step", 1}}}}};
+  EXPECT_THAT(error_of(document), HasSubstr("predictions[0].theta_deg.from = -1"));
 }
 
 TEST(Workflow, SweepPathMustNameAStageConfig) {

@@ -2,7 +2,7 @@
 // statically balanced stack of layers carrying a linear velocity profile.
 #include "pipeline/sample/analyze.h"
 #include "dem/measure/profile_kernel.h"
-#include "pipeline/errors.h"
+#include "pipeline/sample/errors.h"
 #include "random_series.h"
 #include "synthetic_frames.h"
 
@@ -132,7 +132,8 @@ TEST(Analyze, JsonRoundTripKeepsEveryField) {
   EXPECT_EQ(j.at("steady").at("verdict"), "steady");
   nlohmann::json extra = j;
   extra["surprise"] = 1;
-  EXPECT_THROW(extra.get<SampleResult>(), InputError);
+  // A stored result with a key this build never writes is damaged data, not the user's input.
+  EXPECT_THROW(extra.get<SampleResult>(), DataError);
 }
 
 TEST(Analyze, AcceleratingRunGivesNoRheology) {
