@@ -9,6 +9,7 @@
 #include "core/config_reader.h"
 #include "dem/base.h"
 #include "dem/errors.h"
+#include "dem/units.h"
 
 namespace chuteflow::dem {
 namespace {
@@ -355,7 +356,7 @@ nlohmann::json InstabilityLimits::to_json() const {
   return canonical;
 }
 
-double FlowConfig::theta_rad() const { return theta_deg * std::numbers::pi / 180.0; }
+double FlowConfig::theta_rad() const { return units::radians_from_degrees(theta_deg); }
 
 void FlowConfig::validate() const {
   require(theta_deg > 0.0 && theta_deg < kMaxThetaDeg, "flow.theta_deg", theta_deg,

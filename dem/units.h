@@ -24,6 +24,11 @@ inline constexpr double kMass = 1.0;      // m
 /// Particle density in units of m / d^3.
 inline constexpr double kParticleDensity = 6.0 / std::numbers::pi;
 
+/// Angles: the config and every output give degrees, the engine works in radians; this is the
+/// one place the conversion is written.
+constexpr double radians_from_degrees(double degrees) { return degrees * std::numbers::pi / 180.0; }
+constexpr double degrees_from_radians(double radians) { return radians * 180.0 / std::numbers::pi; }
+
 /// SI reference scales of a scene: the mean diameter d [m], the particle density rho_p [kg/m^3]
 /// and the gravitational acceleration g [m/s^2].
 struct ReferenceScales {

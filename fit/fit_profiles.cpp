@@ -11,10 +11,11 @@
 #include "fit/fit.h"
 #include "fit/fit_problem.h"
 
+#include "dem/units.h"
+
 namespace chuteflow::fit {
 namespace {
 
-constexpr double kDegree = std::numbers::pi / 180.0;
 
 using detail::kNone;
 using detail::LawBlock;
@@ -111,7 +112,7 @@ FitResult fit_profiles(std::span<const RunProfile> runs, const FitOptions& optio
       }
       const auto& series = run.series(field);
       auto* functor = new RunProfileResidual{
-          &blocks, run.theta_deg * kDegree, run.h_min, run.v_slip, {}, options.predict};
+          &blocks, units::radians_from_degrees(run.theta_deg), run.h_min, run.v_slip, {}, options.predict};
       for (std::size_t i = 0; i < series.value.size(); ++i) {
         if (run.y[i] < run.bulk_y_min || run.y[i] > run.bulk_y_max) continue;
         if (!detail::usable_sample(series.value[i], series.error[i])) continue;
@@ -145,7 +146,7 @@ FitResult fit_profiles(std::span<const RunProfile> runs, const FitOptions& optio
   range.inertial_min = std::numeric_limits<double>::infinity();
   range.inertial_max = -std::numeric_limits<double>::infinity();
   for (const auto& run : runs) {
-    const auto solution = solve_bulk(view, run.theta_deg * kDegree, options.predict);
+    const auto solution = solve_bulk(view, units::radians_from_degrees(run.theta_deg), options.predict);
     if (!solution.inertial) continue;
     range.inertial_min = std::min(range.inertial_min, *solution.inertial);
     range.inertial_max = std::max(range.inertial_max, *solution.inertial);

@@ -10,10 +10,11 @@
 #include "fit/errors.h"
 #include "fit/roots.h"
 
+#include "dem/units.h"
+
 namespace chuteflow::fit {
 namespace {
 
-constexpr double kDegree = std::numbers::pi / 180.0;
 
 std::string number(double x) {
   std::ostringstream out;
@@ -141,7 +142,7 @@ BulkSolution solve_bulk(const RheologyView<double>& view, double theta_rad,
   BulkSolution solution;
   const double k0 = view.pressure_factor(0.0);
   if (!(k0 > 0.0)) throw FitInputError("rheology: k(0) = 1 + (f2(0) - f1(0))/3 must be > 0");
-  solution.yield_angle_deg = std::atan(view.mu(0.0) / k0) / kDegree;
+  solution.yield_angle_deg = units::degrees_from_radians(std::atan(view.mu(0.0) / k0));
   solution.inertial_limit = physical_limit(view, options);
   if (solution.inertial_limit > kInertialFloor) {
     solution.roots =
@@ -173,7 +174,7 @@ BulkPrediction predict_bulk(const Rheology& rheology, const Scene& scene,
   p.laws_source = rheology.source;
   p.normal_stress_differences = options.normal_stress_differences;
   const auto view = view_of(rheology, options.normal_stress_differences);
-  const double theta_rad = scene.theta_deg * kDegree;
+  const double theta_rad = units::radians_from_degrees(scene.theta_deg);
   p.solution = solve_bulk(view, theta_rad, options);
   if (p.solution.inertial) {
     p.state = bulk_state(view, *p.solution.inertial, theta_rad, scene.h_min, scene.v_slip);

@@ -10,6 +10,7 @@
 #include "dem/neighbor_list.h"
 #include "dem/simulation.h"
 #include "dem/time_step.h"
+#include "dem/units.h"
 
 namespace chuteflow::dem {
 namespace {
@@ -277,7 +278,7 @@ State flow(State state, const FlowConfig& config, const FlowCallbacks& callbacks
   } else if (state.theta_rad != theta) {
     throw ConfigError("flow.theta_deg = " + std::to_string(config.theta_deg) +
                       ": does not match the checkpoint's inclination (" +
-                      std::to_string(state.theta_rad * 180.0 / 3.14159265358979323846) + ")");
+                      std::to_string(units::degrees_from_radians(state.theta_rad)) + ")");
   }
   const SceneConfig scene = state.scene;
   Simulation simulation(std::move(state), config.threads, config.instability);

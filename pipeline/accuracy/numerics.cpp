@@ -3,6 +3,8 @@
 #include "pipeline/accuracy/overlap_check.h"
 #include "pipeline/sample/errors.h"
 
+#include "dem/units.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -94,7 +96,7 @@ Numerics choose_numerics(const AccuracyTarget& target, const SceneDemand& scene)
                           " (bulk accuracy and stability margin of the study)");
   }
 
-  const double theta = scene.theta_deg * std::numbers::pi / 180.0;
+  const double theta = units::radians_from_degrees(scene.theta_deg);
   const double for_overlap = minimum_young_modulus(scene.layer_height, 0.6, theta,
                                                    scene.poisson_ratio, target.overlap_fraction);
   out.young_modulus = std::max(for_overlap, kMinAccurateYoungModulus);
