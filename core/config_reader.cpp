@@ -180,8 +180,7 @@ bool ConfigReader::boolean(std::string_view key, bool fallback) {
 double ConfigReader::number(std::string_view key, double fallback, double min, double max) {
   const nlohmann::json* value = optional(key);
   if (value == nullptr) return fallback;
-  if (!value->is_number()) fail_field(field_path(key), *value, "must be a number");
-  const double number = value->get<double>();
+  const double number = this->number(key, std::nullopt);
   if (number < min || number > max) {
     std::ostringstream bound;
     bound << "must satisfy " << min << " <= " << key << " <= " << max;
